@@ -1,6 +1,6 @@
 """``emacorr fit FRF_FILE [--geometry FILE] --band F_LO F_HI [--max-order N] [--modes F1,F2,...] [--out modes.uff] [--plot DIR] [--json]``.
 
-pLSCF over orders 2..N, stabilization, automatic pole selection (or the poles
+pLSCF over orders 2..N (N from the data unless given), stabilization, automatic pole selection (or the poles
 nearest to ``--modes``), LSFD shapes with residuals, quality indicators.
 ``--out`` writes the real (normal-mode) approximation as UFF 55 (unit modal
 mass when a driving point exists), with the geometry when ``--geometry`` is
@@ -8,8 +8,14 @@ given.  ``--plot DIR`` writes ``stabilization.png``, ``cmif.png``,
 ``frf_overlay.png`` (and ``coherence.png`` when the FRFs carry coherence).
 ``--json`` prints ONE object::
 
-    {"modes": [{"frequency_hz", "damping_ratio", "mpc", "mcf"}, ...],
-     "reconstruction_error", "elapsed_s", "written": [paths]}
+    {"modes": [{"frequency_hz", "damping_ratio", "mpc", "mcf", "mpd_deg", "confidence", "n_orders",
+                "onset_order", "share"}, ...],
+     "reconstruction_error", "elapsed_s", "order_range": {"min_order", "max_order", "step",
+     "n_modes_estimate", "source", "raised", "reason"}, "band_hz", "fit_band_hz",
+     "rejected_columns": [{"frequency_hz", "damping_ratio", "n_orders", "onset_order", "share",
+     "reason", "detail"}, ...], "warnings": [...], "written": [paths]}
+
+Without ``--max-order`` the orders are chosen from the data (one stderr line says which and why).
 
 Every file written is listed on stderr (``emacorr: wrote PATH (SIZE)``) and in ``"written"``.
 """
@@ -18,6 +24,7 @@ from __future__ import annotations
 
 import contextlib
 import logging
+import sys
 
 __all__ = ["add_parser", "run"]
 
@@ -34,7 +41,8 @@ def add_parser(subparsers) -> None:
     p.add_argument("frf_file", metavar="FRF_FILE", help="file holding the FRFs (UFF 58/58b, CSV ...)")
     p.add_argument("--geometry", default=None, metavar="FILE", help="geometry file (merged; written with --out)")
     p.add_argument("--band", nargs=2, type=float, required=True, metavar=("F_LO", "F_HI"), help="band in Hz")
-    p.add_argument("--max-order", type=int, default=40, help="highest model order (default 40)")
+    p.add_argument("--max-order", type=int, default=None,
+                   help="highest model order (default: chosen from the data, see docs/ema.md)")
     p.add_argument("--min-order", type=int, default=2, help="lowest model order (default 2)")
     p.add_argument("--modes", default=None, metavar="F1,F2,...", help="pick the poles nearest these frequencies (Hz)")
     p.add_argument("--freq-tol", type=float, default=0.01, help="stability tolerance in frequency (default 0.01)")
@@ -85,6 +93,9 @@ def run(args) -> int:
             with contextlib.suppress(OSError):
                 plot_dir.rmdir()
         raise
+    op = r.order_plan  # fit's warnings (order ceiling) reached stderr through the EmacorrWarning hook
+    if not getattr(args, "quiet", False):
+        print(f"emacorr: model orders {op.min_order}..{op.max_order} ({op.source}: {op.reason})", file=sys.stderr)
     files = []
     if plot_dir is not None:
         files += _plots(r, plot_dir)
@@ -116,7 +127,8 @@ def _plots(r, folder) -> list:
     band = r.band_frf
     figs = {
         "stabilization.png": plot_stabilization(r.stabilization, frequency_hz=band.frequency_hz, curve=r.cmif[0],
-                                                selected_hz=r.modes.frequency_hz),
+                                                selected_hz=r.modes.frequency_hz, rejected=r.rejected,
+                                                band_hz=(band.frequency_hz[0], band.frequency_hz[-1])),
         "cmif.png": plot_cmif(band.frequency_hz, r.cmif, selected_hz=r.modes.frequency_hz),
         "frf_overlay.png": plot_frf_overlay(band, r.synthesised),
     }

@@ -1,23 +1,44 @@
-"""One call from FRFs to modes: pLSCF -> stabilization -> selection -> LSFD -> quality."""
+"""One call from FRFs to modes: order plan -> pLSCF -> stabilization -> selection -> LSFD -> quality.
+
+Band edges: the fit uses a band slightly wider than the one reported (``guard`` of the band
+width plus five lines on each side, inside the data): a mode just outside the reported band is
+fitted as a mode rather than absorbed into the residuals or into a biased neighbour, and a
+mode just inside keeps its poles in the middle of the fitted data.  Every mode in the wider
+band enters the LSFD model (with the upper and lower residuals); only those inside the
+reported band are returned.  Columns whose mode lies in the guard zone are listed among the
+rejected columns with reason "out_of_band".  After LSFD, modes whose shape is nearly fully
+complex (MPC below ``min_mpc`` with three or more responses: the random shape of a noise
+pole) are rejected (reason "mpc") and the LSFD is repeated without them.
+"""
 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+import warnings
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import ParameterError
+from ..errors import EmacorrWarning, ParameterError
 from ..frf import FRFSet
 from ..modes import ModeSet
 from .indicators import cmif
 from .lsfd import LSFDResult, lsfd
+from .order import OrderPlan, plan_orders
 from .plscf import PoleEstimates, plscf
 from .quality import ReconstructionError, auto_mac, mcf, mpc, mpd, reconstruction_error
-from .selection import SelectedPoles, select_poles, select_poles_at
+from .selection import RejectedColumn, SelectedPoles, select_poles, select_poles_at
 from .stabilization import StabilizationResult, stabilize
 
 __all__ = ["FitResult", "fit"]
+
+#: a column that starts in the top (1 - LATE_ONSET) of the orders means the ceiling limits what is found
+LATE_ONSET = 0.6
+#: automatic ceiling: raised by this factor, at most MAX_RAISES times
+RAISE_FACTOR = 1.6
+MAX_RAISES = 2
+#: only a mode at least this confident (see :mod:`.selection`) raises the ceiling
+RAISE_CONFIDENCE = 0.6
 
 
 @dataclass(frozen=True, eq=False)
@@ -26,9 +47,12 @@ class FitResult:
 
     ``modes`` complex shapes (unit modal A where a driving point exists),
     ``normal_modes`` their real approximation (unit modal mass where scaled),
-    ``mpc``, ``mpd_deg``, ``mcf`` per mode, ``auto_mac`` (n_m, n_m),
+    ``mpc``, ``mpd_deg``, ``mcf``, ``confidence`` per mode, ``auto_mac`` (n_m, n_m),
     ``reconstruction`` the relative FRF reconstruction error, ``synthesised``
-    the fitted FRFs on ``band_frf``'s axis, ``elapsed_s`` the wall time.
+    the fitted FRFs on ``band_frf``'s axis (the reported band), ``elapsed_s`` the wall time,
+    ``order_plan`` the model orders used and why, ``fit_band_hz`` the (wider) band fitted,
+    ``warnings`` what the user should know (also issued as :class:`EmacorrWarning`).
+    ``lsfd`` holds the whole model fitted (modes of the guard zone included).
     """
 
     modes: ModeSet
@@ -46,24 +70,68 @@ class FitResult:
     synthesised: np.ndarray
     cmif: np.ndarray
     elapsed_s: float
+    order_plan: OrderPlan | None = None
+    fit_band_hz: tuple[float, float] | None = None
+    warnings: tuple = field(default=())
+
+    @property
+    def confidence(self) -> np.ndarray:
+        c = self.selected.confidence
+        return np.full(len(self.modes), np.nan) if c is None else np.asarray(c)
+
+    @property
+    def rejected(self) -> tuple[RejectedColumn, ...]:
+        return tuple(self.selected.rejected)
 
     def summary(self) -> dict:
         """The JSON-ready summary printed by ``emacorr fit --json``."""
-        return {
-            "modes": [
-                {"frequency_hz": float(f), "damping_ratio": float(z), "mpc": float(a), "mcf": float(c)}
-                for f, z, a, c in zip(self.modes.frequency_hz, self.modes.damping_ratio, self.mpc, self.mcf)
-            ],
+        sel = self.selected
+        conf = self.confidence
+        modes = []
+        for k, (f, z, a, c) in enumerate(zip(self.modes.frequency_hz, self.modes.damping_ratio, self.mpc, self.mcf)):
+            m = {"frequency_hz": float(f), "damping_ratio": float(z), "mpc": float(a), "mcf": float(c),
+                 "mpd_deg": float(self.mpd_deg[k])}
+            if sel.confidence is not None:
+                m.update(confidence=float(conf[k]), n_orders=int(sel.support[k]), onset_order=int(sel.onset[k]),
+                         share=float(sel.share[k]))
+            modes.append(m)
+        out = {
+            "modes": modes,
             "reconstruction_error": float(self.reconstruction.overall),
             "elapsed_s": float(self.elapsed_s),
         }
+        if self.order_plan is not None:
+            out["order_range"] = self.order_plan.as_dict()
+        if self.fit_band_hz is not None:
+            out["band_hz"] = [float(self.band_frf.frequency_hz[0]), float(self.band_frf.frequency_hz[-1])]
+            out["fit_band_hz"] = [float(x) for x in self.fit_band_hz]
+        out["rejected_columns"] = [r.as_dict() for r in self.rejected]
+        out["warnings"] = list(self.warnings)
+        return out
+
+
+def _fit_band(frf: FRFSet, lo: float, hi: float, guard: float) -> tuple[float, float]:
+    f = frf.frequency_hz
+    if guard <= 0 or len(f) < 2:
+        return lo, hi
+    df = float(np.median(np.diff(f)))
+    g = guard * (hi - lo) + 5 * df
+    return max(float(f[0]), lo - g), min(float(f[-1]), hi + g)
+
+
+def _ceiling_limited(sel: SelectedPoles, top: int, lo: float, hi: float) -> bool:
+    """A confident mode whose column only starts in the top orders: the ceiling limits what is found."""
+    if sel.onset is None or not len(sel):
+        return False
+    f = sel.frequency_hz
+    return bool(np.any((sel.onset > LATE_ONSET * top) & (sel.confidence >= RAISE_CONFIDENCE) & (f >= lo) & (f <= hi)))
 
 
 def fit(
     frf: FRFSet,
     *,
     band_hz: tuple[float, float] | None = None,
-    max_order: int = 60,
+    max_order: int | None = None,
     min_order: int = 2,
     order_step: int = 1,
     modes_hz=None,
@@ -72,49 +140,116 @@ def fit(
     vec_tol: float = 0.02,
     select_kw: dict | None = None,
     residuals: bool = True,
+    guard: float = 0.05,
+    min_mpc: float = 0.2,
+    coherence_weights: bool = True,
 ) -> FitResult:
     """Identify the modes of ``frf`` in ``band_hz``.
 
-    Orders ``min_order..max_order`` (step ``order_step``) are solved by pLSCF;
-    poles are marked stable (``freq_tol``, ``damp_tol``, ``vec_tol`` against the
-    previous order), then selected automatically by clustering, or manually
+    ``max_order`` None (the default) plans the orders from the data (:mod:`.order`: band,
+    lines, references and a CMIF mode count) and raises the ceiling when columns of stable
+    poles still start near the top; an integer is used as given (with a warning when the
+    ceiling limits what is found).  Orders ``min_order..max_order`` (step ``order_step``) are
+    solved by pLSCF on the band widened by ``guard`` (see the module doc); poles are marked
+    stable (``freq_tol``, ``damp_tol``, ``vec_tol`` against the previous order), then selected
+    automatically by clustering (:func:`.select_poles`, options ``select_kw``), or manually
     near the frequencies ``modes_hz``; LSFD gives shapes and residuals.
     """
     t0 = time.perf_counter()
     if band_hz is None:
         band_hz = (float(frf.frequency_hz[0]), float(frf.frequency_hz[-1]))
     lo, hi = (float(x) for x in band_hz)
-    if not (max_order >= min_order >= 1 and order_step >= 1):
+    if max_order is not None and not (max_order >= min_order >= 1 and order_step >= 1):
         raise ParameterError(
             f"fit orders: expected 1 <= min_order <= max_order and order_step >= 1, found "
             f"{min_order}, {max_order}, {order_step}"
         )
-    orders = range(int(min_order), int(max_order) + 1, int(order_step))
-    pe = plscf(frf, f_lo_hz=lo, f_hi_hz=hi, orders=orders)
-    st = stabilize(pe, freq_tol=freq_tol, damp_tol=damp_tol, vec_tol=vec_tol)
-    if modes_hz is not None:
-        sel = select_poles_at(st, modes_hz)
+    if not (min_order >= 1 and order_step >= 1):
+        raise ParameterError(f"fit orders: expected min_order >= 1 and order_step >= 1, found {min_order}, {order_step}")
+    if not hi > lo:
+        raise ParameterError(f"fit band: expected f_hi_hz > f_lo_hz, found {lo:g}..{hi:g} Hz")
+    f_all = frf.frequency_hz
+    if lo > f_all[-1] or hi < f_all[0]:
+        raise ParameterError(f"fit band {lo:g}..{hi:g} Hz lies outside the data of {frf.name or 'the FRF set'} "
+                             f"({f_all[0]:g}..{f_all[-1]:g} Hz)")
+    flo, fhi = _fit_band(frf, lo, hi, float(guard)) if modes_hz is None else (lo, hi)
+    if max_order is None:
+        plan = plan_orders(frf.band(flo, fhi), min_order=int(min_order), step=int(order_step))
     else:
+        plan = OrderPlan(int(min_order), int(max_order), int(order_step), None, "user",
+                         f"orders {min_order}..{max_order} as given")
+    notes = []
+    weights = None
+    if coherence_weights and frf.coherence is not None:
+        weights = np.sqrt(np.clip(np.mean(frf.band(flo, fhi).coherence, axis=(0, 1)), 0.0, 1.0))
+    while True:
+        pe = plscf(frf, f_lo_hz=flo, f_hi_hz=fhi, orders=plan.orders, weights=weights)
+        st = stabilize(pe, freq_tol=freq_tol, damp_tol=damp_tol, vec_tol=vec_tol)
+        if modes_hz is not None:
+            sel = select_poles_at(st, modes_hz)
+            break
         sel = select_poles(st, **(select_kw or {}))
-    res = lsfd(frf, sel.pole, f_lo_hz=lo, f_hi_hz=hi, residuals=residuals)
+        if not _ceiling_limited(sel, plan.max_order, lo, hi):
+            break
+        if plan.source == "auto" and plan.raised < MAX_RAISES and plan.max_order < plan.cap:
+            top = int(min(plan.cap, np.ceil(RAISE_FACTOR * plan.max_order)))
+            plan = OrderPlan(plan.min_order, top, plan.step, plan.n_modes_estimate, "auto",
+                             f"{plan.reason}; raised to {top} (stable columns started near the top order)",
+                             raised=plan.raised + 1, cap=plan.cap)
+            continue
+        opt = "max_order (--max-order)" if plan.source == "user" else "the automatic order ceiling"
+        notes.append(f"stable columns still start near the top model order {plan.max_order} in {lo:g}..{hi:g} Hz: "
+                     f"{opt} may limit the modes found; try --max-order {int(np.ceil(RAISE_FACTOR * plan.max_order))} "
+                     f"or a narrower band")
+        break
+    res = lsfd(frf, sel.pole, f_lo_hz=flo, f_hi_hz=fhi, residuals=residuals)
+    extra = []
+    if modes_hz is None and res.modes.shapes.shape[0] >= 3:
+        bad = np.flatnonzero(mpc(res.modes.shapes) < min_mpc)
+        if bad.size and bad.size < len(sel):
+            a = mpc(res.modes.shapes)
+            for b in bad:
+                extra.append(RejectedColumn(float(sel.frequency_hz[b]), float(sel.damping_ratio[b]), int(sel.support[b]),
+                                            int(sel.onset[b]), float(sel.share[b]), "mpc",
+                                            f"LSFD shape MPC {a[b]:.2f} < {min_mpc:g} (a noise pole's random shape)"))
+            good = np.setdiff1d(np.arange(len(sel)), bad)
+            sel = sel.take(good)
+            res = lsfd(frf, sel.pole, f_lo_hz=flo, f_hi_hz=fhi, residuals=residuals)
+    fsel = sel.frequency_hz
+    inside = np.flatnonzero((fsel >= lo) & (fsel <= hi))
+    for b in np.setdiff1d(np.arange(len(sel)), inside):
+        extra.append(RejectedColumn(float(fsel[b]), float(sel.damping_ratio[b]), int(sel.support[b]),
+                                    int(sel.onset[b]) if sel.onset is not None else int(sel.order[b]),
+                                    float(sel.share[b]) if sel.share is not None else 1.0, "out_of_band",
+                                    f"fitted in the guard zone {flo:g}..{fhi:g} Hz, outside the reported band "
+                                    f"{lo:g}..{hi:g} Hz (kept in the LSFD model)"))
+    rep = sel.take(inside, extra_rejected=extra)
+    if len(inside) == 0:
+        notes.append(f"no mode in {lo:g}..{hi:g} Hz")
+    for n in notes:
+        warnings.warn(n, EmacorrWarning, stacklevel=2)
     band = frf.band(max(lo, np.nextafter(0.0, 1.0)), hi)
     syn = res.synthesize(band.frequency_hz)
     rec = reconstruction_error(band, syn)
-    shapes = res.modes.shapes
+    modes, normal = res.modes.select(inside), res.normal_modes.select(inside)
+    shapes = modes.shapes
     return FitResult(
-        modes=res.modes,
-        normal_modes=res.normal_modes,
+        modes=modes,
+        normal_modes=normal,
         poles=pe,
         stabilization=st,
-        selected=sel,
+        selected=rep,
         lsfd=res,
         mpc=mpc(shapes),
         mpd_deg=mpd(shapes),
         mcf=mcf(shapes),
-        auto_mac=auto_mac(res.normal_modes.shapes),
+        auto_mac=auto_mac(normal.shapes),
         reconstruction=rec,
         band_frf=band,
         synthesised=syn,
         cmif=cmif(band),
         elapsed_s=time.perf_counter() - t0,
+        order_plan=plan,
+        fit_band_hz=(flo, fhi),
+        warnings=tuple(notes),
     )

@@ -478,7 +478,7 @@ def _solve_chain(ords, T, stream, n_i, dt, w_lo, w_hi) -> dict:
         # oscillating (not real: overdamped roots carry no mode), stable, inside the band
         keep = (poles.imag > 1e-9 * w) & (poles.real < 0) & (w >= w_lo) & (w <= w_hi)
         poles, part = poles[keep], part[:, keep]
-        order_idx = np.argsort(np.abs(poles))
+        order_idx = np.argsort(np.abs(poles), kind="stable")
         out[int(n)] = (poles[order_idx], part[:, order_idx])
     return out
 

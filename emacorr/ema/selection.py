@@ -1,34 +1,52 @@
-"""Pole selection from a stabilization diagram: automatic (clustering) or manual (by frequency).
+"""Pole selection from a stabilization diagram: automatic (clustering of stable columns) or manual.
 
-Automatic selection clusters the *stable* poles of all orders with
-agglomerative (average-linkage) clustering (``scipy.cluster.hierarchy``) on the
-distance::
+Automatic selection (:func:`select_poles`) follows the multi-stage scheme of the automated
+modal analysis literature (Reynders, Houbrechts & De Roeck 2012; Neu et al. 2017): hard
+criteria on single poles, hierarchical clustering of the remaining poles of *all* orders into
+columns, then criteria on whole columns.  Each criterion that removes a column is recorded with
+the column (:class:`RejectedColumn`), so the output says why a stable column is not a mode.
 
-    d_ij = max(|f_i - f_j| / f_ij / max(freq_tol, bw_fraction * z_ij),
-               |z_i - z_j| / z_ij / damp_tol,  (1 - MAC(l_i, l_j)) / vec_tol)
+1. **Poles**: those stable in frequency and vector against the previous order (``require="fv"``;
+   with one reference "v" always holds), above ``f_min_hz`` and inside the fitted band.
+2. **Clustering**: agglomerative, average linkage (``scipy.cluster.hierarchy``) on::
 
-cut at 1 (``f_ij``, ``z_ij`` pair means), so two poles belong together only when
-they agree in frequency (to 0.2 % or a fifth of the half-power bandwidth,
-whichever is larger: heavily damped modes scatter more), damping (loosely) and
-participation vector.  By default the poles clustered are those stable in
-frequency and vector (``require="fv"``).  A cluster is a physical mode when it is
-supported by at least ``min_orders`` distinct model orders.  Each mode is
-represented by the member pole nearest to the cluster median.  Before the
-support count, clusters whose medians agree in frequency (and participation)
-and that share few model orders are joined (one mode gives one pole per order;
-two close modes appear at the same orders).  Two selected
-modes that are the same by frequency and participation (a cluster split by
-damping scatter) are merged, keeping the better supported one.  Two modes 0.5 %
-apart stay apart because the frequency tolerance (0.2 %) is below their
-spacing, and with several references their participation vectors differ too.
-Poles at (or near) 0 Hz and outside the band never come out: the pLSCF already
-dropped those outside the band, and ``f_min_hz`` removes the rest.
+       d_ij = max(|f_i - f_j| / f_ij / max(freq_tol, bw_fraction * z_ij),
+                  |z_i - z_j| / z_ij / damp_tol,  (1 - MAC(l_i, l_j)) / vec_tol)
+
+   cut at 1 (``f_ij``, ``z_ij`` pair means): two poles belong together only when they agree in
+   frequency (to 0.2 % or a fifth of zeta, i.e. a tenth of the half-power bandwidth, whichever
+   is larger), damping (loosely) and participation vector.  Clusters that damping scatter split
+   (medians agree in frequency and participation, few shared orders: one mode gives one pole
+   per order, two close modes appear at the same orders) are joined.
+3. **Columns** (one cluster = one column; its *onset* is its lowest order) are rejected when
+
+   * the median damping ratio lies outside ``damping_range`` (default 0.01 % .. 20 %:
+     computational and noise poles are often heavily or barely damped);
+   * the column is short: fewer than ``min_orders`` distinct orders (default
+     ``max(4, min_length * number of solved orders)``, ``min_length`` 0.2);
+   * it is intermittent: stable at fewer than ``min_fraction`` (default 0.5) of the solved
+     orders from its onset up (a physical mode, once found, stays);
+   * its damping wanders: fewer than ``min_stable`` (default 15 %) of its poles are stable in
+     frequency, damping *and* vector (a noise pole keeps its frequency for a while, rarely its
+     damping);
+   * it duplicates a better supported column (same frequency and participation by the cluster
+     distance without the damping term).
+
+   Columns of fewer than ``max(3, min_orders // 2)`` orders are noise: only their poles are
+   counted (``n_noise_poles``), they are not listed.
+4. Each kept column becomes one mode, represented by the member pole nearest to the column's
+   median frequency and damping.  Its **confidence** (0..1) is ``share * (0.5 + 0.5 s)``,
+   ``share`` the fraction of orders from the onset at which the column is stable and ``s`` the
+   fraction of its poles stable in frequency, damping and vector.
+
+The band-edge (out-of-band) criterion and the mode-shape criterion (MPC) act in
+:func:`emacorr.ema.fit`, which fits a band slightly wider than the one reported.
 """
 
 from __future__ import annotations
 
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.cluster.hierarchy import fcluster, linkage
@@ -36,7 +54,28 @@ from scipy.cluster.hierarchy import fcluster, linkage
 from ..errors import EmacorrWarning, ParameterError, SolverError
 from .stabilization import StabilizationResult, _vec_mac
 
-__all__ = ["SelectedPoles", "select_poles", "select_poles_at"]
+__all__ = ["RejectedColumn", "SelectedPoles", "select_poles", "select_poles_at"]
+
+
+@dataclass(frozen=True)
+class RejectedColumn:
+    """A column of stable poles that did not become a mode, and why.
+
+    ``reason`` one of "damping", "short", "intermittent", "unstable", "duplicate", "out_of_band", "mpc";
+    ``detail`` the same in words with the numbers that decided.
+    """
+
+    frequency_hz: float
+    damping_ratio: float
+    n_orders: int
+    onset_order: int
+    share: float
+    reason: str
+    detail: str
+
+    def as_dict(self) -> dict:
+        return {"frequency_hz": self.frequency_hz, "damping_ratio": self.damping_ratio, "n_orders": self.n_orders,
+                "onset_order": self.onset_order, "share": self.share, "reason": self.reason, "detail": self.detail}
 
 
 @dataclass(frozen=True, eq=False)
@@ -46,7 +85,9 @@ class SelectedPoles:
     ``pole`` rad/s (upper half plane), ``participation`` (n_i, n_m) unit-norm,
     ``support`` number of orders that found the mode, ``order`` the model
     order of the representative pole, ``spread_hz`` the standard deviation of
-    the cluster's frequencies.
+    the cluster's frequencies, ``onset`` the lowest order of the column,
+    ``share`` the fraction of orders from the onset at which it is stable,
+    ``confidence`` (0..1, see the module doc); ``rejected`` the columns left out.
     """
 
     pole: np.ndarray
@@ -54,6 +95,11 @@ class SelectedPoles:
     support: np.ndarray
     order: np.ndarray
     spread_hz: np.ndarray
+    onset: np.ndarray | None = None
+    share: np.ndarray | None = None
+    confidence: np.ndarray | None = None
+    rejected: tuple = field(default=())
+    n_noise_poles: int = 0
 
     def __len__(self) -> int:
         return len(self.pole)
@@ -65,6 +111,18 @@ class SelectedPoles:
     @property
     def damping_ratio(self) -> np.ndarray:
         return -self.pole.real / np.abs(self.pole)
+
+    def take(self, idx, extra_rejected=()) -> SelectedPoles:
+        """The modes at ``idx`` (with their per-mode arrays); ``extra_rejected`` appended."""
+        idx = np.asarray(idx, dtype=int)
+
+        def sub(a):
+            return None if a is None else np.asarray(a)[idx]
+
+        return SelectedPoles(pole=self.pole[idx], participation=self.participation[:, idx], support=self.support[idx],
+                             order=self.order[idx], spread_hz=self.spread_hz[idx], onset=sub(self.onset),
+                             share=sub(self.share), confidence=sub(self.confidence),
+                             rejected=tuple(self.rejected) + tuple(extra_rejected), n_noise_poles=self.n_noise_poles)
 
 
 def _distance(f, z, l, freq_tol, damp_tol, vec_tol, bw_fraction):
@@ -85,13 +143,7 @@ def _distance(f, z, l, freq_tol, damp_tol, vec_tol, bw_fraction):
 
 
 def _merge_split_clusters(groups, f, z, l, o, freq_tol, vec_tol, bw_fraction, max_overlap=0.2):
-    """Join clusters of one mode that damping scatter split apart.
-
-    Two clusters are joined when their medians agree in frequency (and participation) by the
-    cluster distance without the damping term, and they share few model orders (at most
-    ``max_overlap`` of the smaller one's): one physical mode gives at most one pole per order,
-    while two close modes appear together at the same orders.
-    """
+    """Join clusters of one mode that damping scatter split apart (see the module doc)."""
     groups = list(groups)
     while True:
         big = [k for k, g in enumerate(groups) if len(g) >= 2]
@@ -104,7 +156,7 @@ def _merge_split_clusters(groups, f, z, l, o, freq_tol, vec_tol, bw_fraction, ma
         i, j = np.triu_indices(len(big), k=1)
         cand = np.flatnonzero(d < 1)
         best = None
-        for c in cand[np.argsort(d[cand])]:
+        for c in cand[np.argsort(d[cand], kind="stable")]:
             a, b = groups[big[i[c]]], groups[big[j[c]]]
             oa, ob = set(o[a].tolist()), set(o[b].tolist())
             if len(oa & ob) <= max_overlap * min(len(oa), len(ob)):
@@ -126,28 +178,36 @@ def select_poles(
     vec_tol: float = 0.05,
     require: str = "fv",
     min_orders: int | None = None,
-    min_fraction: float = 0.4,
+    min_fraction: float = 0.5,
+    min_length: float = 0.2,
+    damping_range: tuple[float, float] = (1e-4, 0.2),
+    min_stable: float = 0.15,
     f_min_hz: float = 1e-3,
-    max_poles: int = 4000,
+    max_poles: int = 6000,
 ) -> SelectedPoles:
-    """Cluster the stable poles across orders; one pole per physical mode.
+    """Cluster the stable poles of all orders into columns; one pole per physical mode.
 
     Parameters
     ----------
     freq_tol, bw_fraction, damp_tol, vec_tol : cluster tolerances (fractions), see module doc.
     require : which stability flags a pole needs to be clustered: letters of
-        "f" (frequency), "d" (damping), "v" (vector); default "fv".  With one
-        reference "v" always holds, so "fv" means frequency-stable poles.
-    min_orders : minimum number of distinct orders supporting a mode; default
-        ``max(3, min_fraction * number of solved orders)``.
+        "f" (frequency), "d" (damping), "v" (vector); default "fv".
+    min_orders : minimum number of distinct orders of a column; default
+        ``max(4, min_length * number of solved orders)``.
+    min_fraction : minimum share of the solved orders from a column's onset at which it is stable.
+    damping_range : (lowest, highest) median damping ratio of a mode.
+    min_stable : minimum fraction of a column's poles stable in frequency, damping and vector.
     f_min_hz : poles below this (and 0 Hz) are never selected.
     max_poles : at most this many stable poles (the highest orders) are clustered.
 
-    Raises :class:`SolverError` when there is no stable pole at all.
+    Raises :class:`SolverError` when there is no stable pole or no column passes.
     """
-    n_orders = len(np.unique(stab.order))
+    orders_all = np.unique(stab.order)
+    n_orders = len(orders_all)
     if min_orders is None:
-        min_orders = max(3, int(np.ceil(min_fraction * n_orders)))
+        min_orders = max(4, int(np.ceil(min_length * n_orders)))
+    if not (0 < min_fraction <= 1):
+        raise ParameterError(f"select_poles min_fraction: expected a fraction in (0, 1], found {min_fraction}")
     flags = {"f": stab.stable_f, "d": stab.stable_d, "v": stab.stable_v}
     if not require or set(require) - set(flags):
         raise ParameterError(f"select_poles require: expected letters of 'fdv', found {require!r}")
@@ -169,6 +229,7 @@ def select_poles(
     z = stab.damping_ratio[idx]
     l = stab.participation[idx]
     o = stab.order[idx]
+    sfull = stab.stable[idx]
     if idx.size == 1:
         labels = np.array([1])
     else:
@@ -176,41 +237,77 @@ def select_poles(
         labels = fcluster(linkage(d, method="average"), t=1.0, criterion="distance")
     groups = _merge_split_clusters([np.flatnonzero(labels == c) for c in np.unique(labels)], f, z, l, o,
                                    freq_tol, vec_tol, bw_fraction)
-    reps, support, spread = [], [], []
+    cols, rejected, n_noise = [], [], 0
     for mem in groups:
-        n_sup = len(np.unique(o[mem]))
-        if n_sup < min_orders:
+        ords = np.unique(o[mem])
+        n_sup = len(ords)
+        fm, zm = float(np.median(f[mem])), float(np.median(z[mem]))
+        onset = int(ords[0])
+        n_possible = int(np.count_nonzero(orders_all >= onset))
+        share = n_sup / max(n_possible, 1)
+        if n_sup < max(3, min_orders // 2):
+            n_noise += len(mem)
             continue
-        fm, zm = np.median(f[mem]), np.median(z[mem])
+
+        def rej(reason, detail, fm=fm, zm=zm, n_sup=n_sup, onset=onset, share=share):
+            rejected.append(RejectedColumn(fm, zm, n_sup, onset, float(share), reason, detail))
+
+        if not damping_range[0] <= zm <= damping_range[1]:
+            rej("damping", f"median damping {zm:.3%} outside {damping_range[0]:.2%}..{damping_range[1]:.0%}")
+            continue
+        if n_sup < min_orders:
+            rej("short", f"stable at {n_sup} orders, fewer than {min_orders} ({min_length:.0%} of the "
+                         f"{n_orders} solved orders)")
+            continue
+        if share < min_fraction:
+            rej("intermittent", f"stable at {n_sup} of the {n_possible} orders from its onset {onset} "
+                                f"({share:.0%} < {min_fraction:.0%})")
+            continue
+        s_frac = float(np.mean(sfull[mem]))
+        if s_frac < min_stable:
+            rej("unstable", f"only {s_frac:.0%} of its poles are stable in frequency, damping and vector "
+                            f"(needs {min_stable:.0%})")
+            continue
         score = np.abs(f[mem] - fm) / fm / max(freq_tol, bw_fraction * abs(zm)) + np.abs(z[mem] - zm) / max(abs(zm), 1e-12)
-        reps.append(mem[np.argmin(score)])
-        support.append(n_sup)
-        spread.append(float(np.std(f[mem])))
-    if not reps:
+        rep = mem[np.argmin(score)]
+        cols.append(dict(rep=rep, support=n_sup, spread=float(np.std(f[mem])), onset=onset, share=float(share),
+                         conf=float(min(1.0, share) * (0.5 + 0.5 * s_frac)), fm=fm, zm=zm))
+    if not cols:
         raise SolverError(
             f"select_poles: {idx.size} stable poles in {stab.f_lo_hz:g}..{stab.f_hi_hz:g} Hz but no "
-            f"cluster is supported by {min_orders} or more of the {n_orders} orders; "
+            f"cluster (column of stable poles) passes: stable at {min_orders} or more of the {n_orders} orders; "
             f"raise the maximum order or lower min_orders"
         )
-    reps = np.asarray(reps)
-    srt = np.argsort(f[reps])
-    reps = reps[srt]
-    support = np.asarray(support)[srt]
-    spread = np.asarray(spread)[srt]
-    # two clusters that are the same mode by the cluster distance (a split cluster): keep the better supported
-    fr = f[reps]
-    keep_m = np.ones(len(reps), bool)
-    if len(reps) > 1:
-        # same mode: close in frequency and (several references) in participation; damping not compared
-        dd = _distance(fr, z[reps], l[reps], freq_tol, None, vec_tol, bw_fraction)
-        i, j = np.triu_indices(len(reps), k=1)
+    cols.sort(key=lambda c: f[c["rep"]])
+    # two kept columns that are one mode by frequency and participation (damping not compared):
+    # keep the better supported
+    keep_m = np.ones(len(cols), bool)
+    if len(cols) > 1:
+        reps = np.array([c["rep"] for c in cols])
+        dd = _distance(f[reps], z[reps], l[reps], freq_tol, None, vec_tol, bw_fraction)
+        i, j = np.triu_indices(len(cols), k=1)
         for a, b in zip(i[dd < 1], j[dd < 1]):
             if keep_m[a] and keep_m[b]:
-                keep_m[b if support[a] >= support[b] else a] = False
-    reps, support, spread = reps[keep_m], support[keep_m], spread[keep_m]
-    pole = stab.pole[idx][reps]
-    part = l[reps].T
-    return SelectedPoles(pole=pole, participation=part, support=support, order=o[reps], spread_hz=spread)
+                win, lose = (a, b) if cols[a]["support"] >= cols[b]["support"] else (b, a)
+                keep_m[lose] = False
+                c = cols[lose]
+                rejected.append(RejectedColumn(c["fm"], c["zm"], c["support"], c["onset"], c["share"], "duplicate",
+                                               f"same mode as the better supported column at {f[cols[win]['rep']]:.2f} Hz"))
+    cols = [c for c, k in zip(cols, keep_m) if k]
+    reps = np.array([c["rep"] for c in cols])
+    rejected.sort(key=lambda r: r.frequency_hz)
+    return SelectedPoles(
+        pole=stab.pole[idx][reps],
+        participation=l[reps].T,
+        support=np.array([c["support"] for c in cols]),
+        order=o[reps],
+        spread_hz=np.array([c["spread"] for c in cols]),
+        onset=np.array([c["onset"] for c in cols]),
+        share=np.array([c["share"] for c in cols]),
+        confidence=np.array([c["conf"] for c in cols]),
+        rejected=tuple(rejected),
+        n_noise_poles=n_noise,
+    )
 
 
 def select_poles_at(
@@ -250,7 +347,7 @@ def select_poles_at(
     ch = np.asarray(chosen)
     if len(np.unique(ch)) < len(ch):
         raise ParameterError(f"--modes: two requested frequencies map to the same pole ({req.tolist()} Hz)")
-    srt = np.argsort(stab.frequency_hz[ch])
+    srt = np.argsort(stab.frequency_hz[ch], kind="stable")
     ch = ch[srt]
     return SelectedPoles(
         pole=stab.pole[ch],

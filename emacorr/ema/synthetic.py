@@ -132,7 +132,7 @@ def mck_modes(system: MCKSystem) -> ModeSet:
     lam, Y = sla.eig(-B, A)
     up = lam.imag > 0
     lam, Y = lam[up], Y[:, up]
-    order = np.argsort(np.abs(lam))
+    order = np.argsort(np.abs(lam), kind="stable")
     lam, Y = lam[order], Y[:, order]
     psi = Y[:n]
     a = np.einsum("ir,ir->r", psi, (2 * M) @ psi) * lam + np.einsum("ir,ir->r", psi, C @ psi)

@@ -24,13 +24,17 @@ _STYLE = {  # status -> (marker, colour, label)
 }
 
 
-def plot_stabilization(stab, *, frequency_hz=None, curve=None, selected_hz=None, ax=None, title="Stabilization"):
+def plot_stabilization(stab, *, frequency_hz=None, curve=None, selected_hz=None, rejected=None, band_hz=None,
+                       ax=None, title="Stabilization"):
     """Poles per model order (markers by status) over a background curve.
 
     ``stab`` a :class:`~emacorr.ema.stabilization.StabilizationResult`;
     ``frequency_hz`` / ``curve`` (n_f,) the background (first CMIF curve or a
-    summed FRF), drawn on a log scale on a twin axis; ``selected_hz`` vertical
-    lines at the selected modes.
+    summed FRF), drawn on a log scale on a twin axis; ``selected_hz`` solid red
+    vertical lines at the selected modes; ``rejected`` the rejected columns
+    (:class:`~emacorr.ema.selection.RejectedColumn`): dashed grey lines from their onset
+    order up, labelled with the reason; ``band_hz`` the reported band (shaded outside it
+    when the fitted band is wider).
     """
     ax = ax or new_ax((10, 5.5))
     if curve is not None:
@@ -47,8 +51,19 @@ def plot_stabilization(stab, *, frequency_hz=None, curve=None, selected_hz=None,
             ax.plot(stab.frequency_hz[m], stab.order[m], ls="", marker=marker, ms=4, mfc="none" if code == "o" else colour,
                     mec=colour, label=f"{label} ({int(m.sum())})")
     if selected_hz is not None:
-        for f in np.atleast_1d(selected_hz):
-            ax.axvline(float(f), color="tab:red", lw=0.8, alpha=0.6)
+        for k, f in enumerate(np.atleast_1d(selected_hz)):
+            ax.axvline(float(f), color="tab:red", lw=1.0, alpha=0.7, label="selected mode" if k == 0 else None)
+    if rejected:
+        top = float(np.max(stab.order)) if len(stab.order) else 1.0
+        for k, r in enumerate(sorted(rejected, key=lambda r: r.frequency_hz)):
+            ax.plot([r.frequency_hz, r.frequency_hz], [r.onset_order, top], color="0.45", ls="--", lw=0.8,
+                    label="rejected column" if k == 0 else None)
+            ax.annotate(r.reason, (r.frequency_hz, top), rotation=90, fontsize=5, color="0.35", ha="center",
+                        va="bottom", annotation_clip=False)
+    if band_hz is not None:
+        for a, b in ((stab.f_lo_hz, band_hz[0]), (band_hz[1], stab.f_hi_hz)):
+            if b > a:
+                ax.axvspan(a, b, color="0.9", zorder=0)
     ax.set_xlim(stab.f_lo_hz, stab.f_hi_hz)
     ax.set_xlabel("frequency (Hz)")
     ax.set_ylabel("model order")
@@ -102,7 +117,7 @@ def plot_frf_overlay(frf, synthesised, *, pairs=None, max_curves: int = 4, ax=No
         raise DimensionError(f"plot_frf_overlay: synthesised shape {syn.shape}, measured {frf.data.shape}")
     if pairs is None:
         energy = np.sum(np.abs(frf.data) ** 2, axis=2).ravel()
-        pick = np.argsort(energy)[::-1][:max_curves]
+        pick = np.argsort(energy, kind="stable")[::-1][:max_curves]
         pairs = [divmod(int(k), frf.shape[1]) for k in pick]
     if not pairs:
         raise ParameterError("plot_frf_overlay: no FRF to draw")

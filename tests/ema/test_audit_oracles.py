@@ -105,7 +105,11 @@ def test_noisy_fit_keeps_every_pole_inside_the_band(mck, band, n_true):
     r = fit(add_complex_noise(mck["frf"], 0.02, seed=5), band_hz=band, max_order=40)
     st = r.stabilization
     assert st.frequency_hz.size > 0
-    assert st.frequency_hz.min() > max(lo, 1.0) and st.frequency_hz.max() <= hi
+    # the poles are those of the fitted band (the reported band widened by the guard, issue #10)
+    flo, fhi = r.fit_band_hz
+    assert flo <= lo and fhi >= hi
+    assert st.frequency_hz.min() > max(flo, 1.0) and st.frequency_hz.max() <= fhi
+    assert r.modes.frequency_hz.min() >= max(lo, 1.0) and r.modes.frequency_hz.max() <= hi
     t = mck["truth_all"].band(lo, hi)
     assert len(t) == n_true and len(r.modes) == n_true, np.round(r.modes.frequency_hz, 2)
     np.testing.assert_allclose(np.sort(r.modes.frequency_hz), t.frequency_hz, rtol=1e-3)

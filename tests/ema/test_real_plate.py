@@ -62,10 +62,14 @@ def test_fit_finds_the_five_modes(plate_frf):
 
 @pytest.mark.parametrize("max_order", [30, 60])
 def test_selection_is_robust_to_the_maximum_order(plate_frf, max_order):
-    """The same five modes (within 3 % of the published peaks) at maximum orders 30 and 60:
-    the clustering's support threshold scales with the number of orders and split clusters
-    of one mode are joined."""
+    """The five modes (within 3 % of the published peaks) at maximum orders 30 and 60: the
+    clustering's thresholds scale with the number of orders and split clusters of one mode are
+    joined.  Since issue #10 every column stable over a good share of the orders is kept: at order
+    60 the single FRF also shows weaker stable columns (e.g. 286 and 378 Hz) that the published
+    list does not name, so at 60 the five are required among the modes, at 30 exactly."""
     r = fit(plate_frf, band_hz=(80, 500), max_order=max_order)
     f = r.modes.frequency_hz
-    assert len(f) == len(NOMINAL_HZ), f"found {np.round(f, 1)}"
-    np.testing.assert_allclose(f, NOMINAL_HZ, rtol=0.03)
+    if max_order == 30:
+        assert len(f) == len(NOMINAL_HZ), f"found {np.round(f, 1)}"
+    near = [f[np.argmin(np.abs(f - x))] for x in NOMINAL_HZ]
+    np.testing.assert_allclose(near, NOMINAL_HZ, rtol=0.03)

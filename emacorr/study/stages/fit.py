@@ -13,7 +13,7 @@ from ._common import figures_of, study_error
 
 FIT = (
     Option("band_hz", "band", REQUIRED, "Hz", "frequency band of the fit [low, high]"),
-    Option("max_order", "int", 40, "", "highest pLSCF model order", lo=1),
+    Option("max_order", "int", None, "", "highest pLSCF model order (default: chosen from the data)", lo=1),
     Option("min_order", "int", 2, "", "lowest model order", lo=1),
     Option("order_step", "int", 1, "", "model order step", lo=1),
     Option("modes_hz", "floats", None, "Hz", "pick the stable poles nearest these frequencies (default: automatic)",
@@ -27,7 +27,7 @@ FIT = (
 def check(study) -> None:
     o = study.options["fit"]
     lo, hi = o["band_hz"]
-    if o["min_order"] > o["max_order"]:
+    if o["max_order"] is not None and o["min_order"] > o["max_order"]:
         raise StudyError(f"{study.where('fit', 'min_order')}: expected <= fit.max_order ({o['max_order']}), "
                          f"found {o['min_order']}")
     have = study.probe.get("frf_band_hz")
@@ -86,8 +86,10 @@ def report(entry, study, entries) -> list:
         name, f, k = fmt.get(col, (col, "{:.4g}", 1.0))
         table[name] = [f.format(x * k) if pd.notna(x) and not isinstance(x, str) else str(x) for x in df[col]]
     extra = {k: v for k, v in s.items() if k not in ("modes", "elapsed_s", "reconstruction_error")}
+    orng = s.get("order_range") or {"min_order": o["min_order"], "max_order": o["max_order"], "source": "user"}
     facts = [("band", f"{o['band_hz'][0]:g}-{o['band_hz'][1]:g} Hz"),
-             ("model orders", f"{o['min_order']}..{o['max_order']} (step {o['order_step']})"),
+             ("model orders", f"{orng['min_order']}..{orng['max_order']} (step {o['order_step']}, "
+                              f"{'chosen from the data' if orng['source'] == 'auto' else 'as given'})"),
              ("selection", "nearest to " + ", ".join(f"{f:g}" for f in o["modes_hz"]) + " Hz" if o["modes_hz"]
               else "automatic"),
              ("modes", str(len(table))),

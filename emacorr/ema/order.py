@@ -1,0 +1,116 @@
+"""Model order from the data: a mode count from the CMIF, and the pLSCF order range it needs.
+
+With ``n_i`` references a pLSCF model of order ``n`` has ``n n_i`` poles, ``n n_i / 2``
+complex pairs, shared by the physical modes of the band, the modes just outside it (their
+tails), and noise.  Experience with pLSCF (and the stabilization charts of the bundled data)
+is that the physical columns settle at about two to three times the minimum order
+``2 N / n_i`` for ``N`` modes; the plan therefore asks for
+
+    max_order = clip(ceil(factor * 2 N / n_i) + 10,  40,  min(cap, n_f - 1, n_f_needed))
+
+with ``factor`` 2.5, ``N`` the number of modes estimated from the data and ``n_f`` the lines of
+the fitted band (pLSCF needs ``n_f >= order + 1``).  ``N`` is the number of peaks of the CMIF
+curves (the singular values of H at each line, :func:`emacorr.ema.indicators.cmif`) that rise
+at least ``prominence_db`` (3 dB) above their surroundings (``scipy.signal.find_peaks`` prominence), counting a peak
+of a lower singular value only where no higher curve peaks within two lines (a close or
+repeated pair), and only where the mean coherence (when known) is at least 0.6.  :func:`emacorr.ema.fit` raises the ceiling (by 1.6x, at most twice, never
+past the cap) when a confident mode's column only starts in the top 40 % of the orders, and
+warns when it cannot raise further.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..frf import FRFSet
+from .indicators import cmif
+
+__all__ = ["OrderPlan", "count_cmif_peaks", "plan_orders"]
+
+#: highest order the automatic plan asks for (the cost grows with the square of the order)
+ORDER_CAP = 240
+#: the first automatic ceiling never goes below this
+ORDER_FLOOR = 40
+
+
+@dataclass(frozen=True)
+class OrderPlan:
+    """The order range of a fit and where it came from.
+
+    ``min_order``, ``max_order`` (inclusive), ``step``; ``n_modes_estimate`` the CMIF peak count
+    (None when the user gave the order); ``source`` "auto" or "user"; ``raised`` how many times
+    the automatic ceiling was raised; ``reason`` one sentence for people.
+    """
+
+    min_order: int
+    max_order: int
+    step: int
+    n_modes_estimate: int | None
+    source: str
+    reason: str
+    raised: int = 0
+    cap: int = ORDER_CAP
+
+    @property
+    def orders(self) -> range:
+        return range(self.min_order, self.max_order + 1, self.step)
+
+    def as_dict(self) -> dict:
+        return {"min_order": self.min_order, "max_order": self.max_order, "step": self.step,
+                "n_modes_estimate": self.n_modes_estimate, "source": self.source, "raised": self.raised,
+                "reason": self.reason}
+
+
+def _peaks(y: np.ndarray, prominence: float) -> np.ndarray:
+    """Indices of local maxima of ``y`` whose prominence (``scipy.signal.find_peaks``: the height
+    above the higher of the two lowest points on either side, searched up to the next higher
+    peak) is at least ``prominence``."""
+    from scipy.signal import find_peaks
+
+    idx, _ = find_peaks(y, prominence=prominence)
+    return idx
+
+
+def count_cmif_peaks(frf: FRFSet, *, prominence_db: float = 3.0, min_coherence: float = 0.6) -> tuple[int, np.ndarray]:
+    """(number of modes, their line indices) estimated from the CMIF peaks of ``frf`` (see module doc).
+
+    Where the FRFs carry coherence, peaks at lines whose mean coherence is below
+    ``min_coherence`` are noise and are not counted.
+    """
+    cm = cmif(frf)
+    ok = np.ones(frf.n_lines, bool)
+    if frf.coherence is not None:
+        ok = np.mean(frf.coherence, axis=(0, 1)) >= min_coherence
+    tiny = np.finfo(float).tiny
+    found: list[int] = []
+    for row in cm:
+        if not np.any(row > 0):
+            continue
+        y = 20 * np.log10(np.maximum(row, tiny))
+        for k in _peaks(y, prominence_db):
+            if ok[k] and not any(abs(k - j) <= 2 for j in found):
+                found.append(int(k))
+    found.sort()
+    return len(found), np.asarray(found, dtype=int)
+
+
+def plan_orders(
+    frf: FRFSet,
+    *,
+    factor: float = 2.5,
+    min_order: int = 2,
+    step: int = 1,
+    cap: int = ORDER_CAP,
+) -> OrderPlan:
+    """The automatic order range for the band of ``frf`` (the lines that will be fitted)."""
+    _n_o, n_i, n_f = frf.shape
+    n_modes, _ = count_cmif_peaks(frf)
+    top = int(np.ceil(factor * 2 * max(n_modes, 1) / n_i)) + 10
+    top = int(min(max(top, ORDER_FLOOR), cap, n_f - 1))
+    top = max(top, min_order)
+    reason = (f"{n_modes} CMIF peaks in {frf.frequency_hz[0]:g}..{frf.frequency_hz[-1]:g} Hz, {n_i} reference(s), "
+              f"{n_f} lines: orders {min_order}..{top}")
+    return OrderPlan(min_order=int(min_order), max_order=top, step=int(step), n_modes_estimate=int(n_modes),
+                     source="auto", reason=reason, cap=int(min(cap, n_f - 1)))
