@@ -101,6 +101,7 @@ def _global_options_on_subparsers(parser: argparse.ArgumentParser) -> None:
         if isinstance(action, argparse._SubParsersAction):
             for child in dict.fromkeys(action.choices.values()):  # aliases share one parser
                 add_global_options(child, suppress=True)
+                child.set_defaults(_cli_parser=child)  # the deepest sub-parser wins: its options word the errors
                 _global_options_on_subparsers(child)
 
 
@@ -119,7 +120,9 @@ def main(argv: list[str] | None = None) -> int:
     logging.basicConfig(level=level, stream=sys.stderr, format="emacorr: %(message)s", force=True)
     _progress.set_enabled(False if args.quiet else None)  # None: bars when stderr is a terminal
     if not debug:
-        warnings.showwarning = _warning_to_stderr
+        import functools
+
+        warnings.showwarning = functools.partial(_warning_to_stderr, parser=getattr(args, "_cli_parser", None))
     if getattr(args, "func", None) is None:
         parser.print_help(sys.stderr)
         return 2
@@ -134,7 +137,9 @@ def main(argv: list[str] | None = None) -> int:
     except EmacorrError as exc:
         if args.debug:
             raise
-        print(f"emacorr: error: {exc}", file=sys.stderr)
+        from ._common import cli_wording
+
+        print(f"emacorr: error: {cli_wording(str(exc), getattr(args, '_cli_parser', None))}", file=sys.stderr)
         return 2
     except (OSError, ValueError, KeyError, ImportError) as exc:
         if args.debug:
@@ -143,7 +148,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
 
 
-def _warning_to_stderr(message, category, filename, lineno, file=None, line=None) -> None:
-    from ._common import warn
+def _warning_to_stderr(message, category, filename, lineno, file=None, line=None, *, parser=None) -> None:
+    from ._common import cli_wording, warn
 
-    warn(str(message))
+    warn(cli_wording(str(message), parser))

@@ -26,8 +26,8 @@ import numpy as np
 
 from ..errors import EmacorrError, EmacorrFileError, ParameterError
 
-__all__ = ["check_out_file", "emit_json", "ensure_out_dir", "format_size", "parse_float_list", "report_written",
-           "to_jsonable", "warn"]
+__all__ = ["check_geometry", "check_out_file", "check_text_inputs", "cli_wording", "emit_json", "ensure_out_dir", "format_size",
+           "holds", "parse_float_list", "read_geometry", "report_written", "to_jsonable", "warn"]
 
 
 def to_jsonable(obj: Any) -> Any:
@@ -130,3 +130,95 @@ def check_out_file(path: str | Path | None, *, option: str, suffixes: dict[str, 
             found = f"'{p.suffix}'" if p.suffix else "no extension"
             raise ParameterError(f"{option} {p}: expected a file name ending in {takes}; found {found}")
     return p
+
+
+def holds(contents) -> str:
+    """What a :class:`~emacorr.contents.FileContents` holds, in words ('time data (3 channels)')."""
+    parts = []
+    if contents.frf is not None:
+        parts.append(f"{contents.frf.shape[0] * contents.frf.shape[1]} FRFs")
+    if contents.modes is not None:
+        parts.append(f"{len(contents.modes)} modes")
+    if contents.geometry is not None and contents.geometry.n_nodes:
+        parts.append(f"{contents.geometry.n_nodes} nodes")
+    if contents.time is not None:
+        parts.append(f"time data ({contents.time.n_channels} channels)")
+    return ", ".join(parts) or "nothing emacorr reads as data"
+
+
+def check_geometry(geometry, nodes, *, option: str, path, what: str):
+    """Refuse a geometry that lacks nodes the data name; the error says how many are missing.
+
+    ``nodes`` are the node ids the FRFs/modes name (``what``: 'FRFs', 'test modes'); returns
+    ``geometry``.
+    """
+    need = np.unique(np.asarray(nodes, dtype=np.int64))
+    have = np.asarray(geometry.node_ids if geometry is not None else [], dtype=np.int64)
+    missing = np.setdiff1d(need, have)
+    if len(missing):
+        shown = ", ".join(str(int(n)) for n in missing[:8]) + (" ..." if len(missing) > 8 else "")
+        raise ParameterError(
+            f"{option} {path}: {len(missing)} of the {len(need)} nodes the {what} name are missing "
+            f"(the geometry has {len(have)} nodes; missing: {shown})"
+        )
+    return geometry
+
+
+def read_geometry(path, *, option: str, nodes=None, what: str = "FRFs"):
+    """Read ``path`` given with ``option`` and return its FileContents; it must hold geometry.
+
+    With ``nodes`` (the node ids of the data it goes with), every one must be in it
+    (:func:`check_geometry`).
+    """
+    from ..io import read
+
+    c = read(path)
+    if c.geometry is None or c.geometry.n_nodes == 0:
+        raise ParameterError(
+            f"{option} {path}: holds no geometry (UFF 15/2411 nodes, or the nodes of an FE result); "
+            f"found {holds(c)}"
+        )
+    if nodes is not None:
+        check_geometry(c.geometry, nodes, option=option, path=path, what=what)
+    return c
+
+
+def cli_wording(message: str, parser) -> str:
+    """An error of the library in the words of the command line.
+
+    A Python keyword of the library (``df_hz=``, ``n_fft: ...``, ``expected df_hz <= 3200``) that is
+    a command-line option of ``parser`` (same ``dest``) is written as that option (``--df-hz``,
+    ``--n-fft: ...``); a dest without an underscore (``kind``) only as ``kind=`` or ``kind: ...``.
+    """
+    import re
+
+    if parser is None:
+        return message
+    for action in parser._actions:
+        longs = [o for o in action.option_strings if o.startswith("--")]
+        if not longs or not action.dest or action.dest == "help":
+            continue
+        name, opt = re.escape(action.dest), longs[0]
+        message = re.sub(rf"(?<![\w\-.]){name}=", opt, message)
+        if "_" in action.dest:  # df_hz, n_fft: not English words, whole-word anywhere
+            message = re.sub(rf"(?<![\w\-.]){name}(?![\w\-])", opt, message)
+        else:  # band, kind: only at the start of a clause, as 'band: ...'
+            message = re.sub(rf"(^|; |\()({name}):", rf"\g<1>{opt}:", message)
+    return message
+
+
+def check_text_inputs(paths, df_hz) -> None:
+    """Refuse, before reading, a one-complex-per-line text file given without ``--df-hz``."""
+    from ..io import sniff_format
+
+    if df_hz is not None:
+        if not (math.isfinite(df_hz) and df_hz > 0):
+            raise ParameterError(f"--df-hz: expected a line spacing > 0 Hz, found {df_hz:g}")
+        return
+    for p in paths:
+        if Path(p).is_file() and sniff_format(p) == "text":
+            n = sum(1 for ln in Path(p).read_text(encoding="utf-8", errors="replace").splitlines() if ln.strip())
+            raise ParameterError(
+                f"{p}: a text file of {n} complex values (one per line) has no frequency axis; give its line "
+                f"spacing with --df-hz (e.g. --df-hz 1: lines at 0, 1, 2 ... Hz)"
+            )

@@ -28,6 +28,11 @@ def add_parser(subparsers) -> None:
     p.set_defaults(func=run)
 
 
+#: the output extensions ``convert`` tells the format from (else ``--format``)
+OUT_SUFFIXES = {".uff": "UFF ASCII", ".unv": "UFF ASCII", ".uf": "UFF ASCII", ".ufb": "UFF binary 58b",
+                ".frf": "UFF binary 58b", ".csv": "CSV", ".txt": "CSV"}
+
+
 def run(args) -> int:
     from pathlib import Path
 
@@ -37,6 +42,15 @@ def run(args) -> int:
     out = Path(args.output)
     if any(Path(i).resolve() == out.resolve() for i in args.inputs):
         raise ParameterError(f"convert: output {out} is also an input; choose another file name")
+    from ._common import check_out_file, check_text_inputs
+
+    if out.is_dir():
+        raise ParameterError(f"OUT {out}: is a folder; expected a file name such as {out / 'data.uff'}")
+    try:
+        check_out_file(out, option="OUT", suffixes=None if args.format else OUT_SUFFIXES)
+    except ParameterError as exc:
+        raise ParameterError(f"{exc} (or give the format with --format)") from None
+    check_text_inputs(args.inputs, args.df_hz)
     opts = {"df_hz": args.df_hz} if args.df_hz is not None else {}
     c = read_many(args.inputs, **opts)
     if all(x is None for x in (c.frf, c.modes, c.geometry, c.time)):

@@ -33,7 +33,7 @@ def add_parser(sub) -> None:
     p.add_argument("--out", metavar="DIR", help="write table2.{csv,md,tex,html}, mac.png, frequencies.png and "
                    "pair_XX.png shape pictures here")
     p.add_argument("--gif", action="store_true", help="with --out: also an animated GIF per pair")
-    p.add_argument("--max-pictures", type=int, default=12, metavar="N", help="shape pictures for at most N pairs")
+    p.add_argument("--max-pictures", type=int, default=12, metavar="N", help="shape pictures for at most N pairs (default 12)")
     p.add_argument("--json", action="store_true", help="print ONE JSON object with the pairs on stdout")
     p.set_defaults(func=run)
 
@@ -86,14 +86,10 @@ def _read_modes(path: str, what: str):
     return c.modes, c.geometry
 
 
-def _read_geometry(path: str, what: str):
-    from .. import read
-    from ..errors import FileFormatError
+def _read_geometry(path: str, what: str, option: str, modes):
+    from ._common import read_geometry
 
-    c = read(path)
-    if c.geometry is None or c.geometry.n_nodes == 0:
-        raise FileFormatError(f"{path}: expected {what} geometry (UFF 15/2411 nodes), found none in the file")
-    return c.geometry
+    return read_geometry(path, option=option, nodes=modes.dofs.unique_nodes(), what=f"{what} modes").geometry
 
 
 def load_fe(spec: str, max_hz: float):
@@ -112,9 +108,9 @@ def load_inputs(args):
     test, tgeom = _read_modes(args.test, "test")
     fe, fgeom = load_fe(args.fe, args.fe_max_hz)
     if args.test_geometry:
-        tgeom = _read_geometry(args.test_geometry, "test")
+        tgeom = _read_geometry(args.test_geometry, "test", "--test-geometry", test)
     if args.fe_geometry:
-        fgeom = _read_geometry(args.fe_geometry, "FE")
+        fgeom = _read_geometry(args.fe_geometry, "FE", "--fe-geometry", fe)
     return test, tgeom, fe, fgeom
 
 
@@ -167,6 +163,11 @@ def write_outputs(out_dir: Path, c, tgeom, fgeom, *, gif: bool = False, max_pict
     a = np.asarray(c.test.shapes)[:, p.test_index]
     b = np.asarray(c.fe_at_test.shapes)[:, p.fe_index]
     signs = np.sign(np.real(modal_scale_factor(a, b))) if len(p) else np.zeros(0)
+    if len(p) > max_pictures:
+        from ._common import warn
+
+        warn(f"--max-pictures {max_pictures}: shape pictures for the first {max_pictures} of {len(p)} pairs; "
+             f"all {len(p)} are in table2.csv")
     for k in range(min(len(p), max_pictures)):
         i, j = int(p.test_index[k]), int(p.fe_index[k])
         s = float(signs[k]) or 1.0

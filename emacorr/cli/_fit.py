@@ -23,6 +23,9 @@ __all__ = ["add_parser", "run"]
 
 log = logging.getLogger("emacorr")
 
+#: what ``--out`` of ``fit`` (and ``select``) takes: mode shapes as UFF 55 or CSV
+MODE_FILE_SUFFIXES = {".uff": "universal file, UFF 55", ".unv": "universal file, UFF 55", ".csv": "CSV table"}
+
 
 def add_parser(subparsers) -> None:
     p = subparsers.add_parser(
@@ -47,15 +50,24 @@ def add_parser(subparsers) -> None:
 
 
 def run(args) -> int:
-    from ..errors import ParameterError
-    from ..io import read_many
-    from ._common import emit_json, parse_float_list, report_written
+    import numpy as np
 
-    paths = [args.frf_file] + ([args.geometry] if args.geometry else [])
-    c = read_many(paths)
+    from ..errors import ParameterError
+    from ..io import merge_contents, read
+    from ._common import check_geometry, check_out_file, emit_json, parse_float_list, read_geometry, report_written
+
+    # every input and output checked before the (long) fit
+    check_out_file(args.out, option="--out", suffixes=MODE_FILE_SUFFIXES)
+    c = read(args.frf_file)
     if c.frf is None:
         hint = " (time data: run 'emacorr frf' first)" if c.time is not None else ""
-        raise ParameterError(f"{args.frf_file}: holds no FRFs{hint}")
+        raise ParameterError(f"FRF_FILE {args.frf_file}: holds no FRFs{hint}")
+    if args.geometry:
+        nodes = np.concatenate([c.frf.responses.unique_nodes(), c.frf.references.unique_nodes()])
+        g = read_geometry(args.geometry, option="--geometry")
+        own = c.geometry.merge(g.geometry) if c.geometry is not None and c.geometry.n_nodes else g.geometry
+        check_geometry(own, nodes, option="--geometry", path=args.geometry, what="FRFs")
+        c = merge_contents([c, g])
     from ..ema import fit
 
     modes_hz = parse_float_list(args.modes, name="--modes") if args.modes else None

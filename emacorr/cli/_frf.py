@@ -18,6 +18,9 @@ __all__ = ["add_parser", "run"]
 
 log = logging.getLogger("emacorr")
 
+#: what ``--out`` of ``frf`` takes
+FRF_FILE_SUFFIXES = {".uff": "UFF 58 ASCII", ".unv": "UFF 58 ASCII", ".ufb": "UFF 58b binary", ".csv": "CSV table"}
+
 
 def add_parser(subparsers) -> None:
     p = subparsers.add_parser(
@@ -54,12 +57,17 @@ def run(args) -> int:
     from .. import Dofs, read
     from ..ema.estimate import estimate_frf
     from ..errors import ParameterError
-    from ._common import emit_json, report_written
+    from ._common import check_out_file, emit_json, report_written, warn
 
+    check_out_file(args.out, option="--out", suffixes=FRF_FILE_SUFFIXES)
     c = read(args.time_file)
     if c.time is None:
         raise ParameterError(f"{args.time_file}: holds no time data (found FRFs/modes/geometry only); "
                              f"emacorr frf needs time signals")
+    nyquist = c.time.sample_rate_hz / 2.0
+    if args.f_max_hz is not None and args.f_max_hz > nyquist:
+        warn(f"--f-max-hz {args.f_max_hz:g}: above the Nyquist frequency of {args.time_file} "
+             f"({c.time.sample_rate_hz:g} samples/s); the FRFs end at {nyquist:g} Hz")
     frf = estimate_frf(
         c.time,
         inputs=args.input,

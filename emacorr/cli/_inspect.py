@@ -132,8 +132,9 @@ def _short(labels: list[str], n: int = 10) -> str:
 
 def run(args) -> int:
     from ..io import read_many
-    from ._common import emit_json
+    from ._common import check_text_inputs, emit_json
 
+    check_text_inputs(args.paths, args.df_hz)
     opts = {"df_hz": args.df_hz} if args.df_hz is not None else {}
     log.info("reading %d file(s)", len(args.paths))
     contents = read_many(args.paths, **opts)

@@ -45,8 +45,9 @@ def run(args) -> int:
     from ..errors import ParameterError
     from ..io import write
     from ..select import choose_modes
-    from ._common import emit_json, report_written
+    from ._common import check_out_file, emit_json, report_written
     from ._correlate import load_inputs, run_correlation
+    from ._fit import MODE_FILE_SUFFIXES
 
     if not 0.0 <= args.min_mac <= 1.0:
         raise ParameterError(f"--min-mac: expected a value in [0, 1], found {args.min_mac}")
@@ -60,6 +61,7 @@ def run(args) -> int:
             raise ParameterError(f"--bearing-dofs: {exc}") from exc
     if args.min_flex_fraction is not None and bearing is None:
         raise ParameterError("--min-flex-fraction needs --bearing-dofs")
+    check_out_file(args.out, option="--out", suffixes=MODE_FILE_SUFFIXES)
     test, tgeom, fe, fgeom = load_inputs(args)
     c = run_correlation(args, test, tgeom, fe, fgeom)
     sel = choose_modes(fe, c.pairing, freq_tol_pct=args.freq_tol_pct, min_mac=args.min_mac,

@@ -26,7 +26,7 @@ from pathlib import Path
 from ..contents import FileContents
 from ..errors import EmacorrError, EmacorrFileError, FileFormatError, MissingDependencyError, ParameterError
 
-__all__ = ["READ_FORMATS", "WRITE_FORMATS", "read", "read_many", "sniff_format", "write"]
+__all__ = ["READ_FORMATS", "WRITE_FORMATS", "merge_contents", "read", "read_many", "sniff_format", "write"]
 
 READ_FORMATS = ("uff", "hdf5", "csv", "text", "op2", "frd")
 WRITE_FORMATS = ("uff", "uff-binary", "csv")
@@ -60,16 +60,26 @@ def sniff_format(path: str | os.PathLike, head: bytes | None = None) -> str:
     text = head.decode("latin-1")
     lines = [ln.strip() for ln in text.splitlines() if ln.strip()]
     pair = re.compile(r"^\(?\s*[-+0-9.eE]+\s*,\s*[-+0-9.eE]+\s*\)?$")
-    if lines and all(ln.startswith("(") or ln[0] in "+-0123456789." for ln in lines[:5]) and (
-        "," not in lines[0] or all(pair.match(ln) for ln in lines[:5])
-    ):
+    if lines and all(pair.match(ln) or _one_complex(ln) for ln in lines[:5]):
         return "text"
     if lines and ("," in lines[0] or lines[0].startswith("#")):
         return "csv"
     raise FileFormatError(
-        f"{p}: expected a universal file (first line '    -1'), HDF5, CSV or one-number-per-line text; "
-        f"found {head[:40]!r}"
+        f"{p}: expected a universal file (first line '    -1'), HDF5, CSV, a CalculiX .frd (first line "
+        f"'    1C') or text of one complex number per line; found {head[:40]!r}"
     )
+
+
+def _one_complex(line: str) -> bool:
+    """Whether a text line is ONE complex number: (0.1-0.2j), 0.1-0.2i, 3.5 (not '1 2.0 3.0')."""
+    s = line.strip().strip("()").strip()
+    if not s or re.search(r"[0-9.]\s+[0-9.]", s):
+        return False
+    try:
+        complex(s.replace(" ", "").replace("i", "j"))
+    except ValueError:
+        return False
+    return True
 
 
 def read(path: str | os.PathLike, *, format: str | None = None, lenient: bool = False, **options) -> FileContents:
@@ -160,12 +170,22 @@ def read_many(paths: Sequence[str | os.PathLike], **options) -> FileContents:
         paths = [paths]
     if not paths:
         raise ParameterError("read_many: expected at least one path, found none")
+    return merge_contents([read(p, **options) for p in paths])
+
+
+def merge_contents(parts: Sequence[FileContents]) -> FileContents:
+    """Merge what several files hold, as :func:`read_many` does after reading them.
+
+    Geometry is merged node by node, FRFs joined along the response axis, and the DOFs
+    globalised with the merged geometry when there are several parts.
+    """
+    if not parts:
+        raise ParameterError("merge_contents: expected at least one FileContents, found none")
     out: FileContents | None = None
-    for p in paths:
-        c = read(p, **options)
+    for c in parts:
         out = c if out is None else out.merge(c)
     assert out is not None
-    if out.geometry is not None and out.geometry.n_nodes and len(paths) > 1:
+    if out.geometry is not None and out.geometry.n_nodes and len(parts) > 1:
         from dataclasses import replace
 
         from .uff import _globalize

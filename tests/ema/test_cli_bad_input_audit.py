@@ -38,11 +38,11 @@ def _one_error_line(err):
 @pytest.mark.parametrize(
     "extra, cause",
     [
-        (["--f-max-hz", "-5"], "f_max_hz: expected > 0 Hz, found -5.0"),
+        (["--f-max-hz", "-5"], "--f-max-hz: expected > 0 Hz, found -5.0"),
         # view_0.hdf5: 25 600 Hz sampling, default segment 8192 samples -> 3.125 Hz lines
-        (["--f-max-hz", "0.1"], "f_max_hz: 0.1 Hz keeps no line; the first line above 0 Hz is at 3.125 Hz"),
-        (["--df-hz", "1e6"], "df_hz: 1e+06 Hz gives segments of 0 samples at 25600 Hz sampling; "
-                             "expected df_hz <= 3200 Hz"),
+        (["--f-max-hz", "0.1"], "--f-max-hz: 0.1 Hz keeps no line; the first line above 0 Hz is at 3.125 Hz"),
+        (["--df-hz", "1e6"], "--df-hz: 1e+06 Hz gives segments of 0 samples at 25600 Hz sampling; "
+                             "expected --df-hz <= 3200 Hz"),
     ],
 )
 def test_frf_axis_options_refused_with_their_name(tmp_path, capsys, extra, cause):
