@@ -6,9 +6,13 @@ prints ONE object on stdout::
     {"frf": {"count", "n_lines", "f_min_hz", "f_max_hz", "kind", "responses", "references"},
      "geometry": {"n_nodes", "n_trace_lines", "n_coordinate_systems"},
      "modes": {"count", "frequency_hz"},
-     "time": {"n_channels", "n_samples", "sample_rate_hz"}}
+     "time": {"n_channels", "n_samples", "sample_rate_hz"},
+     "outputs": [{"path", "kind", "data_file": false, "what", ...}, ...]}
 
-with null for what is absent.  Without ``--json`` a readable summary goes to stdout, followed for
+with null for what is absent.  emacorr's own outputs that are not data files (the ``.vtu`` and
+``.inp`` exports, the ``summary.csv``/``spectra.csv``/``table2.csv`` tables, ``spectra.npz``,
+pictures and reports) are recognised and described in ``"outputs"`` (a key present only then; see
+:mod:`emacorr.cli._inspect_outputs`); the data files among the paths are read as usual.  Without ``--json`` a readable summary goes to stdout, followed for
 universal files by every record (index, dataset, byte offset and what it holds).
 """
 
@@ -133,14 +137,27 @@ def _short(labels: list[str], n: int = 10) -> str:
 def run(args) -> int:
     from ..io import read_many
     from ._common import check_text_inputs, emit_json
+    from ._inspect_outputs import describe, text_line
 
-    check_text_inputs(args.paths, args.df_hz)
+    outputs = [d for d in (describe(p) for p in args.paths) if d is not None]
+    taken = {d["path"] for d in outputs}
+    data = [p for p in args.paths if str(p) not in taken]
+    check_text_inputs(data, args.df_hz)
     opts = {"df_hz": args.df_hz} if args.df_hz is not None else {}
     log.info("reading %d file(s)", len(args.paths))
-    contents = read_many(args.paths, **opts)
-    s = summary(contents)
+    if data:
+        contents = read_many(data, **opts)
+        s = summary(contents)
+    else:
+        contents, s = None, {"frf": None, "geometry": None, "modes": None, "time": None}
+    if outputs:
+        s["outputs"] = outputs
     if args.json:
         emit_json(s)
     else:
-        sys.stdout.write("\n".join([_text(contents, s), *_record_lines(args.paths)]) + "\n")
+        lines = [_text(contents, s), *_record_lines(data)] if contents is not None else []
+        if outputs:
+            lines.append("not data files (emacorr outputs):" if contents is not None else "emacorr outputs, not data files:")
+            lines += [f"  {text_line(d)}" for d in outputs]
+        sys.stdout.write("\n".join(lines) + "\n")
     return 0
