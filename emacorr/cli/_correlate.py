@@ -52,6 +52,9 @@ def add_input_options(p) -> None:
                    help="rigid best fit of the test frame onto the FE frame from >= 3 node pairs "
                    "(test node id : FE node id, comma-separated), when the two frames differ")
     p.add_argument("--fe-max-hz", type=float, default=3000.0, help="band top for --fe housing (default 3000 Hz)")
+    p.add_argument("--complex-shapes", action="store_true",
+                   help="MAC of complex test shapes as they are (from 'emacorr fit --complex-shapes --out'); "
+                   "default: the real normal-mode approximation of complex shapes, as for the API")
 
 
 def parse_node_pairs(text: str) -> tuple[list[int], list[int]]:
@@ -131,8 +134,14 @@ def run_correlation(args, test, tgeom, fe, fgeom):
         tr = rigid_fit(tgeom.coordinates_of(t_ids), fgeom.coordinates_of(f_ids))
         log.info("rigid alignment from %d node pairs: rms residual %.3g m", len(t_ids), tr.rms_residual_m)
         opts["alignment"] = tr
+    shapes = "complex" if getattr(args, "complex_shapes", False) else "real"
+    if shapes == "complex" and not test.is_complex:
+        from ._common import warn
+
+        warn(f"--complex-shapes: {args.test} holds real shapes (write complex ones with 'emacorr fit "
+             f"--complex-shapes --out'); the MAC is of real shapes")
     return correlate(test, fe, test_geometry=tgeom if spatial else None, fe_geometry=fgeom if spatial else None,
-                     min_mac=args.min_mac, freq_window_pct=args.freq_window_pct, **opts)
+                     min_mac=args.min_mac, freq_window_pct=args.freq_window_pct, shapes=shapes, **opts)
 
 
 def write_outputs(out_dir: Path, c, tgeom, fgeom, *, gif: bool = False, max_pictures: int = 12) -> list[Path]:
@@ -143,7 +152,8 @@ def write_outputs(out_dir: Path, c, tgeom, fgeom, *, gif: bool = False, max_pict
     from ..report.correlation_plots import plot_frequencies, plot_mac, save_figure
     from ..report.tables import write_tables
 
-    written = list(write_tables(c.table2(), out_dir, "table2", title="Natural frequencies: test against FE").values())
+    written = list(write_tables(c.table2(), out_dir, "table2",
+                                title=f"Natural frequencies: test against FE; {c.mac_label}").values())
     p = c.pairing
     ax = plot_mac(c.mac, test_hz=c.test.frequency_hz, fe_hz=c.fe.frequency_hz,
                   pairs=list(zip(p.test_index.tolist(), p.fe_index.tolist())))

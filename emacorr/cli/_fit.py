@@ -4,7 +4,8 @@ pLSCF over orders 2..N, stabilization, automatic pole selection (or the poles
 nearest to ``--modes``), LSFD shapes with residuals, quality indicators.
 ``--out`` writes the real (normal-mode) approximation as UFF 55 (unit modal
 mass when a driving point exists), with the geometry when ``--geometry`` is
-given.  ``--plot DIR`` writes ``stabilization.png``, ``cmif.png``,
+given; with ``--complex-shapes`` the complex shapes instead (UFF 55 complex), for
+``emacorr correlate --complex-shapes``.  ``--plot DIR`` writes ``stabilization.png``, ``cmif.png``,
 ``frf_overlay.png`` (and ``coherence.png`` when the FRFs carry coherence).
 ``--json`` prints ONE object::
 
@@ -44,6 +45,8 @@ def add_parser(subparsers) -> None:
     p.add_argument("--damp-tol", type=float, default=0.05, help="stability tolerance in damping (default 0.05)")
     p.add_argument("--vec-tol", type=float, default=0.02, help="stability tolerance 1-MAC of participation (0.02)")
     p.add_argument("--out", default=None, metavar="FILE", help="write modes as UFF 55 (.uff/.unv) or CSV")
+    p.add_argument("--complex-shapes", action="store_true",
+                   help="--out writes the complex shapes (UFF 55 complex) instead of their real normal-mode approximation")
     p.add_argument("--plot", default=None, metavar="DIR", help="write the stabilization, CMIF and FRF overlay PNGs")
     p.add_argument("--json", action="store_true", help="print ONE JSON object on stdout")
     p.set_defaults(func=run)
@@ -103,8 +106,9 @@ def run(args) -> int:
     if args.out:
         from ..io import write
 
-        write(args.out, modes=r.normal_modes, geometry=c.geometry)
-        log.info("%s: %d modes, %s", args.out, len(r.modes), r.normal_modes.scaling)
+        modes = r.modes if args.complex_shapes else r.normal_modes
+        write(args.out, modes=modes, geometry=c.geometry)
+        log.info("%s: %d %s modes, %s", args.out, len(modes), "complex" if modes.is_complex else "real", modes.scaling)
         files.append(args.out)
     summary = r.summary()
     summary["written"] = report_written(args, files)

@@ -22,7 +22,12 @@ from .mapping import DofMap, RigidTransform, map_dofs
 from .pairing import DEFAULT_MIN_MAC, Pairing, pair_modes
 from .table2 import difference_pct_rounded, table2
 
-__all__ = ["INVISIBLE_RATIO", "Correlation", "check_modes", "correlate", "invisible_modes"]
+__all__ = ["INVISIBLE_RATIO", "SHAPES", "Correlation", "check_modes", "correlate", "invisible_modes"]
+
+#: what :func:`correlate` takes the MAC of: ``"real"`` (the default, for the API and the command
+#: line alike) turns complex test shapes into their real normal-mode approximation first, as
+#: ``emacorr fit --out`` writes them to UFF 55; ``"complex"`` takes complex shapes as they are
+SHAPES = ("real", "complex")
 
 
 #: an FE mode whose RMS at the mapped test DOFs is below this fraction of its RMS over its own
@@ -65,7 +70,8 @@ class Correlation:
 
     ``test`` is the test mode set restricted to the mapped DOFs, ``fe_at_test``
     the FE modes projected onto the same DOFs, ``fe`` the FE modes as given,
-    ``mac`` the (n_test, n_fe) matrix, ``pairing`` the optimal pairs.
+    ``mac`` the (n_test, n_fe) matrix, ``pairing`` the optimal pairs, ``shapes`` which shapes
+    the MAC is of: ``"real"`` or ``"complex"`` (complex test shapes taken as they are).
     """
 
     test: ModeSet
@@ -74,10 +80,17 @@ class Correlation:
     dofmap: DofMap
     mac: np.ndarray
     pairing: Pairing
+    shapes: str = "real"
+
+    @property
+    def mac_label(self) -> str:
+        """The Table 2 header of the MAC column: ``MAC (real shapes)`` or ``MAC (complex shapes)``."""
+        return f"MAC ({self.shapes} shapes)"
 
     def table2(self) -> pd.DataFrame:
-        """The paper's Table 2 form for the pairs (1-based mode numbers)."""
-        return table2(self.pairing)
+        """The paper's Table 2 form for the pairs (1-based mode numbers); the MAC column's header
+        says which shapes it is of (:attr:`mac_label`)."""
+        return table2(self.pairing).rename(columns={"MAC": self.mac_label})
 
     def comac(self) -> np.ndarray:
         """CoMAC per mapped test DOF over the pairs (FE shapes scaled onto the test ones)."""
@@ -104,6 +117,7 @@ class Correlation:
         ]
         return {
             "pairs": pairs,
+            "mac_of": f"{self.shapes} shapes",
             "unpaired_test": [int(i) + 1 for i in p.unpaired_test],
             "unpaired_fe": [int(j) + 1 for j in p.unpaired_fe],
         }
@@ -118,9 +132,17 @@ def correlate(
     min_mac: float = DEFAULT_MIN_MAC,
     freq_window_pct: float | None = None,
     alignment: RigidTransform | None = None,
+    shapes: str = "real",
     **map_options,
 ) -> Correlation:
     """Correlate a test mode set with an FE mode set.
+
+    ``shapes="real"`` (the default): complex test shapes (``FitResult.modes``) are turned into their
+    real normal-mode approximation (:meth:`ModeSet.real_shapes`, each shape rotated to its best real
+    approximation) before the MAC, so that the API gives the MAC of the command line, which reads
+    the real shapes ``emacorr fit --out`` writes; ``shapes="complex"`` takes complex shapes as they
+    are (the MAC of complex vectors, lower where a shape is not mono-phase).  Real shapes give the
+    same MAC either way.
 
     Test and FE modes on different node numberings are mapped through the two
     geometries; without geometry, same-labelled DOFs are matched directly.
@@ -129,6 +151,14 @@ def correlate(
     """
     check_modes("test modes", test)
     check_modes("FE modes", fe)
+    if shapes not in SHAPES:
+        raise ParameterError(f"shapes: expected one of {SHAPES}, found {shapes!r}")
+    if shapes == "real":
+        if test.is_complex:
+            test = replace(test, shapes=test.real_shapes(), scaling="arbitrary")
+        if fe.is_complex:
+            fe = replace(fe, shapes=fe.real_shapes(), scaling="arbitrary")
+    used = "complex" if (test.is_complex or fe.is_complex) else "real"
     dm = map_dofs(
         test.dofs, fe.dofs, test_geometry=test_geometry, fe_geometry=fe_geometry, alignment=alignment, **map_options
     )
@@ -166,4 +196,4 @@ def correlate(
     else:
         m = mac(t.shapes, phi)
     pairing = pair_modes(m, t.frequency_hz, fe.frequency_hz, min_mac=min_mac, freq_window_pct=freq_window_pct)
-    return Correlation(t, fe, f_at, dm, m, pairing)
+    return Correlation(t, fe, f_at, dm, m, pairing, shapes=used)

@@ -36,7 +36,8 @@ def test_cli_json_one_object(files, capsys):
     out = capsys.readouterr().out
     assert rc == 0
     obj = json.loads(out)  # exactly one JSON document
-    assert set(obj) == {"pairs", "unpaired_test", "unpaired_fe", "written"} and obj["written"] == []
+    assert set(obj) == {"pairs", "mac_of", "unpaired_test", "unpaired_fe", "written"} and obj["written"] == []
+    assert obj["mac_of"] == "real shapes"
     assert {(p["test_mode"], p["fe_mode"]) for p in obj["pairs"]} == {(i + 1, int(s) + 1) for i, s in enumerate(src)}
     assert obj["unpaired_fe"] == [5, 8]
     p0 = obj["pairs"][0]

@@ -118,7 +118,7 @@ def test_correlation_reproduces_the_perturbation(identified, test_data, fe, pert
     corr = correlate(identified.normal_modes, nominal, test_geometry=test_data.geometry, fe_geometry=model.geometry)
     t2 = corr.table2()
     assert len(t2) == len(identified.modes)  # every identified mode pairs
-    assert np.all(t2["MAC"] > 0.8)
+    assert np.all(t2["MAC (real shapes)"] > 0.8)
     for _, row in t2.iterrows():
         j = int(row["FE mode"]) - 1
         built_hz, nominal_hz = perturbation_effect[j]

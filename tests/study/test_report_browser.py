@@ -101,7 +101,7 @@ def test_dom_table2_is_table2_csv(dom, clean_run):
             x = float(want[col])
             decimals = len(cell.split(".")[1]) if "." in cell else 0
             assert abs(float(cell) - x) <= 0.5 * 10.0**-decimals + 1e-12, (col, cell, x)
-            if col == "MAC":
+            if col.startswith("MAC"):
                 assert decimals == 3
             if col.endswith("mode"):
                 assert cell == str(int(x))

@@ -52,7 +52,7 @@ def test_summaries_are_the_subcommands_json(clean_run):
     pairs = j["stages"]["correlate"]["summary"]["pairs"]
     assert t2["Test mode"].tolist() == [p["test_mode"] for p in pairs]
     assert t2["FE mode"].tolist() == [p["fe_mode"] for p in pairs]
-    assert t2["MAC"].to_numpy() == pytest.approx([p["mac"] for p in pairs], abs=0)
+    assert t2["MAC (real shapes)"].to_numpy() == pytest.approx([p["mac"] for p in pairs], abs=0)
     # the reduced set keeps paired modes within 5 % (the paper's rule, select defaults)
     for m in j["stages"]["select"]["summary"]["selected"]:
         assert abs(m["fe_hz"] - m["test_hz"]) / m["test_hz"] <= 0.05 + 1e-12

@@ -109,7 +109,8 @@ def report(entry, study, entries) -> list:
     sub = (Section("shapes", "Test and FE shapes of the pairs", figures=tuple(shapes)),) if shapes else ()
     return [Section("correlation", "Correlation", paragraphs=paras, facts=tuple(facts),
                     tables=(Table("Table 2: natural frequencies, test against FE", t2, id="table2",
-                                  caption="Difference = (FE - test) / test; MAC of the paired shapes. The same "
+                                  caption="Difference = (FE - test) / test; MAC of the paired shapes (the real normal-mode "
+                                          "approximation of the test shapes). The same "
                                           "table is in table2.csv, table2.md and table2.tex beside this report."),),
                     figures=tuple(figs), subsections=sub)]
 
