@@ -144,8 +144,12 @@ def run_correlation(args, test, tgeom, fe, fgeom):
                      min_mac=args.min_mac, freq_window_pct=args.freq_window_pct, shapes=shapes, **opts)
 
 
-def write_outputs(out_dir: Path, c, tgeom, fgeom, *, gif: bool = False, max_pictures: int = 12) -> list[Path]:
-    """Table 2 in four formats, the MAC and frequency plots, shape pictures per pair."""
+def write_outputs(out_dir: Path, c, tgeom, fgeom, *, gif: bool = False, max_pictures: int = 12,
+                  max_pictures_option: str = "--max-pictures") -> list[Path]:
+    """Table 2 in four formats, the MAC and frequency plots, shape pictures per pair.
+
+    A cap on the pictures is said in one warning naming ``max_pictures_option`` (the study
+    passes its key)."""
     import numpy as np
 
     from ..correlate.mac import modal_scale_factor
@@ -176,7 +180,7 @@ def write_outputs(out_dir: Path, c, tgeom, fgeom, *, gif: bool = False, max_pict
     if len(p) > max_pictures:
         from ._common import warn
 
-        warn(f"--max-pictures {max_pictures}: shape pictures for the first {max_pictures} of {len(p)} pairs; "
+        warn(f"{max_pictures_option} {max_pictures}: shape pictures for the first {max_pictures} of {len(p)} pairs; "
              f"all {len(p)} are in table2.csv")
     for k in range(min(len(p), max_pictures)):
         i, j = int(p.test_index[k]), int(p.fe_index[k])

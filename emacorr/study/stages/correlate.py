@@ -60,7 +60,8 @@ def run(ctx) -> dict:
     if len(p) == 0:
         raise StudyError(f"{ctx.study.where('correlate', 'min_mac')}: no test mode pairs with an FE mode at MAC >= "
                          f"{o['min_mac']:g}; the reduced set would be empty")
-    write_outputs(ctx.out, c, tgeom, fgeom, max_pictures=o["shape_pictures"])
+    write_outputs(ctx.out, c, tgeom, fgeom, max_pictures=o["shape_pictures"],
+                  max_pictures_option=f"{ctx.study.where('correlate', 'shape_pictures')} =")
     sa = np.asarray(c.test.shapes)[:, p.test_index]
     sb = np.asarray(c.fe_at_test.shapes)[:, p.fe_index]
     save_arrays(ctx.out / "pairing.npz", {
