@@ -42,6 +42,7 @@ COMMANDS: dict[str, str] = {
     "select": "_select",
     "simulate": "_simulate",
     "study": "_study",
+    "compare": "_compare",
 }
 
 log = logging.getLogger("emacorr")

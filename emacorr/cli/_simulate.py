@@ -23,6 +23,9 @@ def add_parser(sub) -> None:
     p.add_argument("--dask", metavar="ADDRESS", help="run the speed groups on a dask.distributed scheduler")
     p.add_argument("--out", help="folder for spectra CSV, waterfall/orbits/dynamic-factor PNG")
     p.add_argument("--json", action="store_true", help="print ONE JSON object with the results")
+    p.add_argument("--time-histories", action="store_true",
+                   help="also write OUT/time_histories.h5: the recorded sensor accelerations per speed (HDF5 run "
+                        "layout, docs/operating.md), the predicted side of 'emacorr compare'; needs --out")
     p.add_argument("--refine-peaks", action="store_true",
                    help="refine the speed of every resonance peak of the mesh-order lines (JSON 'peaks' converged to "
                         "2 rpm; costs a few extra batched runs); default: the grid's own maxima")
@@ -46,6 +49,8 @@ def run(args) -> int:
         if args.revolutions < 1:
             raise ParameterError(f"--revolutions: expected >= 1, found {args.revolutions}")
         opts = replace(opts, record_revolutions=args.revolutions)
+    if getattr(args, "time_histories", False) and not args.out:
+        raise ParameterError("--time-histories: needs --out (the folder to write time_histories.h5 in)")
     workers = spec.workers if args.workers is None else args.workers
     if workers < 1:
         raise ParameterError(f"--workers: expected >= 1, found {workers}")
@@ -71,7 +76,13 @@ def run(args) -> int:
     rpm = res.speeds_rpm
     amp = res.mesh_amplitude(1)
     df = res.dynamic_factor()  # one warning when undefined (zero load)
-    written = report_written(args, _write_outputs(ensure_out_dir(args.out), res, msys, df) if args.out else [])
+    files = _write_outputs(ensure_out_dir(args.out), res, msys, df) if args.out else []
+    if getattr(args, "time_histories", False):
+        from ..operating.predicted import TIME_FILE, write_sweep_time
+
+        files.append(write_sweep_time(ensure_out_dir(args.out) / TIME_FILE, res, cfg.casing.sensor_dofs,
+                                      attrs={"config": str(spec.source)}))
+    written = report_written(args, files)
     if args.json:
         from ..sim.peaks import coarse_peaks, refine_peaks
 

@@ -27,10 +27,10 @@ __all__ = ["write_run_hdf5", "write_run_uff"]
 def _items(records):
     out = []
     for r in records:
-        ts, sp = (r.time, r.speed_rpm) if hasattr(r, "time") else r
+        ts, sp, extra = (r.time, r.speed_rpm, {}) if hasattr(r, "time") else (tuple(r) + ({},))[:3]
         if not isinstance(ts, TimeSet):
-            raise ParameterError(f"records: expected (TimeSet, speed_rpm) pairs or OperatingRecords, found {type(ts)}")
-        out.append((ts, None if sp is None else float(sp)))
+            raise ParameterError(f"records: expected (TimeSet, speed_rpm[, attrs]) or OperatingRecords, found {type(ts)}")
+        out.append((ts, None if sp is None else float(sp), dict(extra)))
     if not out:
         raise ParameterError("records: nothing to write")
     return out
@@ -38,8 +38,8 @@ def _items(records):
 
 def write_run_hdf5(path, records: Sequence, *, attrs: Mapping | None = None, dtype=np.float64,
                    compression: str | None = None) -> Path:
-    """Write ``records`` ((TimeSet, speed_rpm or None) pairs or OperatingRecords) in the HDF5 run
-    layout (module docstring), atomically.  ``dtype=np.float32`` halves the size (7 digits)."""
+    """Write ``records`` ((TimeSet, speed_rpm or None[, group attributes]) or OperatingRecords) in
+    the HDF5 run layout (module docstring), atomically.  ``dtype=np.float32`` halves the size (7 digits)."""
     import h5py
 
     items = _items(records)
@@ -47,7 +47,7 @@ def write_run_hdf5(path, records: Sequence, *, attrs: Mapping | None = None, dty
     with atomic_path(Path(path)) as tmp, h5py.File(tmp, "w") as fh:
         for k, v in dict(attrs or {}).items():
             fh.attrs[k] = v if isinstance(v, (int, float, str, np.ndarray)) else json.dumps(v)
-        for ts, sp in items:
+        for ts, sp, extra in items:
             base = f"rpm_{round(sp):05d}" if sp is not None else f"record_{len(names) + 1:03d}"
             names[base] = names.get(base, 0) + 1
             g = fh.create_group(base if names[base] == 1 else f"{base}_{names[base]}")
@@ -60,6 +60,8 @@ def write_run_hdf5(path, records: Sequence, *, attrs: Mapping | None = None, dty
                 g.create_dataset("dofs", data=np.array(labels, dtype="S"))
             if sp is not None:
                 g.attrs["speed_rpm"] = sp
+            for k, v in extra.items():
+                g.attrs[k] = v
     return Path(path)
 
 
@@ -69,7 +71,7 @@ def write_run_uff(path, records: Sequence, *, binary: bool = True) -> Path:
     from ..io.uff_write import uff_records
 
     parts = []
-    for ts, sp in _items(records):
+    for ts, sp, _ in _items(records):
         if sp is None:
             raise ParameterError("write_run_uff: every record needs its speed (the ID line carries it)")
         parts.append(uff_records(time=replace(ts, name=f"{sp:.10g} rpm"), binary=binary))

@@ -113,13 +113,6 @@ def resample_to_angle(rec: OperatingRecord, *, samples_per_rev: int | None = Non
     ang = rec.angle_rad()
     ts = rec.time
     fs = ts.sample_rate_hz
-    n0 = int(np.ceil(ang[0] / (2 * np.pi) - 1e-9))
-    n1 = int(np.floor(ang[-1] / (2 * np.pi) + 1e-9))
-    if n1 - n0 < 1:
-        raise ParameterError(f"{rec.source}: spans less than one whole revolution ({(ang[-1] - ang[0]) / (2 * np.pi):.3g}); "
-                             "order tracking needs whole revolutions")
-    R = _whole_revs(orders, n1 - n0, rec.source) if len(orders) else n1 - n0
-    exact = None
     if samples_per_rev is None:
         rpm_min = float(np.min(_inst_rpm(rec)))
         raw = fs * 60.0 / rpm_min
@@ -132,6 +125,18 @@ def resample_to_angle(rec: OperatingRecord, *, samples_per_rev: int | None = Non
     spr = int(samples_per_rev)
     if spr < 4:
         raise ParameterError(f"samples_per_rev: expected >= 4, found {samples_per_rev}")
+    # n samples span n sample steps: the last angle step of a record of whole revolutions ends on
+    # the next revolution; the angle grid's last point (one step before it) must lie inside the record
+    n0 = int(np.ceil(ang[0] / (2 * np.pi) - 1e-9))
+    step = ang[-1] - ang[-2] if len(ang) > 1 else 0.0
+    n1 = int(np.floor((ang[-1] + step) / (2 * np.pi) + 1e-9))
+    if 2 * np.pi * (n1 - 1.0 / spr) > ang[-1] + 1e-9 * max(abs(ang[-1]), 1.0):
+        n1 -= 1
+    if n1 - n0 < 1:
+        raise ParameterError(f"{rec.source}: spans less than one whole revolution ({(ang[-1] - ang[0]) / (2 * np.pi):.3g}); "
+                             "order tracking needs whole revolutions")
+    R = _whole_revs(orders, n1 - n0, rec.source) if len(orders) else n1 - n0
+    exact = None
     theta = 2 * np.pi * (n0 + np.arange(R * spr) / spr)
     t = ts.time_s
     tg = np.interp(theta, ang, t)
@@ -178,6 +183,8 @@ def order_track(run: OperatingRun | Sequence[OperatingRecord], orders: Sequence[
         t = rec.time.time_s
         n0 = np.ceil(ang[0] / (2 * np.pi) - 1e-9)
         ta, tb = np.interp(2 * np.pi * np.array([n0, n0 + R]), ang, t)
+        if len(ang) > 1 and 2 * np.pi * (n0 + R) > ang[-1]:  # the last revolution ends within the last sample step
+            tb = t[-1] + (2 * np.pi * (n0 + R) - ang[-1]) / (ang[-1] - ang[-2]) * (t[-1] - t[-2])
         speeds[i] = 60.0 * R / (tb - ta) if rec.shaft_angle_rad is not None else rec.speed_rpm
     r0 = recs[0]
     return OrderTrack(speeds, orders, r0.channels, amp, revs, r0.time.dofs, r0.time.units,
