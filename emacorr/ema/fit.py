@@ -1,7 +1,8 @@
 """One call from FRFs to modes: order plan -> pLSCF -> stabilization -> selection -> LSFD -> quality.
 
-Band edges: the fit uses a band slightly wider than the one reported (``guard`` of the band
-width plus five lines on each side, inside the data): a mode just outside the reported band is
+Band edges: the fit uses a band wider than the one reported (on each side ``g`` to ``2 g``,
+``g = guard * (width + f_hi / 2) + 5 lines``, ``guard`` 0.1, the edge at a valley of the first CMIF curve so
+that it does not cut a resonance; inside the data): a mode just outside the reported band is
 fitted as a mode rather than absorbed into the residuals or into a biased neighbour, and a
 mode just inside keeps its poles in the middle of the fitted data.  Every mode in the wider
 band enters the LSFD model (with the upper and lower residuals); only those inside the
@@ -9,6 +10,9 @@ reported band are returned.  Columns whose mode lies in the guard zone are liste
 rejected columns with reason "out_of_band".  After LSFD, modes whose shape is nearly fully
 complex (MPC below ``min_mpc`` with three or more responses: the random shape of a noise
 pole) are rejected (reason "mpc") and the LSFD is repeated without them.
+
+Where the FRFs carry coherence, pLSCF and LSFD weight each line by the square root of the mean
+coherence (``coherence_weights``): lines the excitation did not reach count less.
 """
 
 from __future__ import annotations
@@ -111,12 +115,24 @@ class FitResult:
 
 
 def _fit_band(frf: FRFSet, lo: float, hi: float, guard: float) -> tuple[float, float]:
+    """The band fitted: ``[lo, hi]`` widened on each side by ``g`` to ``2 g``
+    (``g = guard * (hi - lo) + guard * hi / 2 + 5 lines``: a narrow band far from 0 Hz gets a guard
+    of a few half-power bandwidths of its heavily damped neighbours too), the edge placed at the lowest point of the first CMIF
+    curve in that range (a valley between modes, not on a resonance), clipped to the data."""
     f = frf.frequency_hz
     if guard <= 0 or len(f) < 2:
         return lo, hi
     df = float(np.median(np.diff(f)))
-    g = guard * (hi - lo) + 5 * df
-    return max(float(f[0]), lo - g), min(float(f[-1]), hi + g)
+    g = guard * (hi - lo) + 0.5 * guard * hi + 5 * df
+    c = cmif(frf)[0]
+
+    def valley(a, b, default):
+        m = np.flatnonzero((f >= a) & (f <= b))
+        return float(f[m[np.argmin(c[m])]]) if m.size else default
+
+    new_lo = valley(lo - 2 * g, lo - g, lo - g) if lo - g > f[0] else float(f[0])
+    new_hi = valley(hi + g, hi + 2 * g, hi + g) if hi + g < f[-1] else float(f[-1])
+    return max(float(f[0]), min(lo, new_lo)), min(float(f[-1]), max(hi, new_hi))
 
 
 def _ceiling_limited(sel: SelectedPoles, top: int, lo: float, hi: float) -> bool:
@@ -140,7 +156,7 @@ def fit(
     vec_tol: float = 0.02,
     select_kw: dict | None = None,
     residuals: bool = True,
-    guard: float = 0.05,
+    guard: float = 0.1,
     min_mpc: float = 0.2,
     coherence_weights: bool = True,
 ) -> FitResult:
@@ -202,7 +218,8 @@ def fit(
                      f"{opt} may limit the modes found; try --max-order {int(np.ceil(RAISE_FACTOR * plan.max_order))} "
                      f"or a narrower band")
         break
-    res = lsfd(frf, sel.pole, f_lo_hz=flo, f_hi_hz=fhi, residuals=residuals)
+    res = lsfd(frf, sel.pole, f_lo_hz=flo, f_hi_hz=fhi, residuals=residuals,
+                   coherence_weights=coherence_weights)
     extra = []
     if modes_hz is None and res.modes.shapes.shape[0] >= 3:
         bad = np.flatnonzero(mpc(res.modes.shapes) < min_mpc)
@@ -214,7 +231,8 @@ def fit(
                                             f"LSFD shape MPC {a[b]:.2f} < {min_mpc:g} (a noise pole's random shape)"))
             good = np.setdiff1d(np.arange(len(sel)), bad)
             sel = sel.take(good)
-            res = lsfd(frf, sel.pole, f_lo_hz=flo, f_hi_hz=fhi, residuals=residuals)
+            res = lsfd(frf, sel.pole, f_lo_hz=flo, f_hi_hz=fhi, residuals=residuals,
+                   coherence_weights=coherence_weights)
     fsel = sel.frequency_hz
     inside = np.flatnonzero((fsel >= lo) & (fsel <= hi))
     for b in np.setdiff1d(np.arange(len(sel)), inside):

@@ -113,6 +113,7 @@ def lsfd(
     f_hi_hz: float | None = None,
     residuals: bool = True,
     source: str = "test",
+    coherence_weights: bool = False,
 ) -> LSFDResult:
     """Residues, residual terms, complex and real mode shapes for fixed poles.
 
@@ -123,6 +124,8 @@ def lsfd(
     f_lo_hz, f_hi_hz : the band fitted (default all lines); 0 Hz is left out.
     residuals : fit the upper and lower residual terms (default True).
     source : text stored in the ModeSets.
+    coherence_weights : weight each line by the square root of the mean coherence of the FRFs
+        (when they carry coherence): lines the excitation did not reach count less.
 
     The residues are free per FRF (the pLSCF participation vectors are not
     imposed); the participation factors come from the rank-1 split of each
@@ -149,11 +152,15 @@ def lsfd(
             f"{' and residuals' if residuals else ''} ({n_unk} real unknowns per FRF)"
         )
     A = _basis(w, p, k, residuals)
+    h = np.asarray(band.data).reshape(n_o * n_i, n_f).T  # (n_f, n_frf)
+    B = np.vstack([h.real, h.imag])
+    if coherence_weights and band.coherence is not None:
+        wt = np.sqrt(np.clip(np.mean(band.coherence, axis=(0, 1)), 0.0, 1.0))
+        wt2 = np.concatenate([wt, wt])[:, None]
+        A, B = A * wt2, B * wt2
     cscale = np.linalg.norm(A, axis=0)
     cscale = np.where(cscale > 0, cscale, 1.0)
     A = A / cscale
-    h = np.asarray(band.data).reshape(n_o * n_i, n_f).T  # (n_f, n_frf)
-    B = np.vstack([h.real, h.imag])
     Q, Rr = np.linalg.qr(A, mode="reduced")
     cond = np.abs(np.diag(Rr))
     if cond.min() < 1e-13 * cond.max():

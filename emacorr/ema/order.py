@@ -9,7 +9,8 @@ is that the physical columns settle at about two to three times the minimum orde
     max_order = clip(ceil(factor * 2 N / n_i) + 10,  40,  min(cap, n_f - 1, n_f_needed))
 
 with ``factor`` 2.5, ``N`` the number of modes estimated from the data and ``n_f`` the lines of
-the fitted band (pLSCF needs ``n_f >= order + 1``).  ``N`` is the number of peaks of the CMIF
+the fitted band (pLSCF needs ``n_f >= order + 1``).  ``N`` is the larger of the numerical rank of the FRF matrix
+(:func:`count_rank`: singular values above 5x their median; one or two per mode) and the number of peaks of the CMIF
 curves (the singular values of H at each line, :func:`emacorr.ema.indicators.cmif`) that rise
 at least ``prominence_db`` (3 dB) above their surroundings (``scipy.signal.find_peaks`` prominence), counting a peak
 of a lower singular value only where no higher curve peaks within two lines (a close or
@@ -27,7 +28,7 @@ import numpy as np
 from ..frf import FRFSet
 from .indicators import cmif
 
-__all__ = ["OrderPlan", "count_cmif_peaks", "plan_orders"]
+__all__ = ["OrderPlan", "count_cmif_peaks", "count_rank", "plan_orders"]
 
 #: highest order the automatic plan asks for (the cost grows with the square of the order)
 ORDER_CAP = 240
@@ -96,6 +97,25 @@ def count_cmif_peaks(frf: FRFSet, *, prominence_db: float = 3.0, min_coherence: 
     return len(found), np.asarray(found, dtype=int)
 
 
+def count_rank(frf: FRFSet, *, ratio: float = 5.0, max_rows: int = 128, seed: int = 0) -> int:
+    """Numerical rank of the FRF matrix (rows: the n_o n_i FRFs, columns: the lines): the number of
+    its singular values above ``ratio`` times their median (the noise level).  Each mode adds one
+    (real shape) or two (complex shape) to the rank.  0 with fewer than 4 FRFs (a single FRF has
+    rank 1 whatever it holds).  More than ``max_rows`` FRFs are first compressed by a seeded
+    Gaussian sketch (the rank below ``max_rows`` is kept)."""
+    n_o, n_i, n_f = frf.shape
+    h = np.asarray(frf.data).reshape(n_o * n_i, n_f)
+    if h.shape[0] < 4 or n_f < 4:
+        return 0
+    if h.shape[0] > max_rows:
+        rng = np.random.default_rng(seed)
+        h = rng.standard_normal((max_rows, h.shape[0])) @ h
+    s = np.linalg.svd(h, compute_uv=False)
+    keep = min(len(s), n_f)
+    s = s[:keep]
+    return int(np.count_nonzero(s > ratio * np.median(s)))
+
+
 def plan_orders(
     frf: FRFSet,
     *,
@@ -106,11 +126,13 @@ def plan_orders(
 ) -> OrderPlan:
     """The automatic order range for the band of ``frf`` (the lines that will be fitted)."""
     _n_o, n_i, n_f = frf.shape
-    n_modes, _ = count_cmif_peaks(frf)
+    n_peaks, _ = count_cmif_peaks(frf)
+    n_rank = count_rank(frf)
+    n_modes = max(n_peaks, n_rank)
     top = int(np.ceil(factor * 2 * max(n_modes, 1) / n_i)) + 10
     top = int(min(max(top, ORDER_FLOOR), cap, n_f - 1))
     top = max(top, min_order)
-    reason = (f"{n_modes} CMIF peaks in {frf.frequency_hz[0]:g}..{frf.frequency_hz[-1]:g} Hz, {n_i} reference(s), "
+    reason = (f"{n_peaks} CMIF peaks, FRF matrix rank {n_rank} in {frf.frequency_hz[0]:g}..{frf.frequency_hz[-1]:g} Hz, {n_i} reference(s), "
               f"{n_f} lines: orders {min_order}..{top}")
     return OrderPlan(min_order=int(min_order), max_order=top, step=int(step), n_modes_estimate=int(n_modes),
                      source="auto", reason=reason, cap=int(min(cap, n_f - 1)))

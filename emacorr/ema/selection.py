@@ -30,14 +30,19 @@ the column (:class:`RejectedColumn`), so the output says why a stable column is 
      frequency, damping *and* vector (a noise pole keeps its frequency for a while, rarely its
      damping);
    * it duplicates a better supported column (same frequency and participation by the cluster
-     distance without the damping term).
+     distance without the damping term);
+   * it is a shadow: it lies within 0.75 half-power bandwidths (``2 zeta f``) of a mode whose
+     column is more than twice as long (a heavily damped peak that the model needs two poles
+     for; two close physical modes have columns of comparable length).
 
    Columns of fewer than ``max(3, min_orders // 2)`` orders are noise: only their poles are
    counted (``n_noise_poles``), they are not listed.
-4. Each kept column becomes one mode, represented by the member pole nearest to the column's
-   median frequency and damping.  Its **confidence** (0..1) is ``share * (0.5 + 0.5 s)``,
-   ``share`` the fraction of orders from the onset at which the column is stable and ``s`` the
-   fraction of its poles stable in frequency, damping and vector.
+4. Each column has a **confidence** (0..1) ``share * (0.5 + 0.5 s)``, ``share`` the fraction
+   of orders from the onset at which the column is stable and ``s`` the fraction of its poles
+   stable in frequency, damping and vector; a column below ``min_confidence`` (0.5: say a
+   column stable at half the orders from its onset with no pole stable in damping) is rejected.
+   Each kept column becomes one mode, represented by the member pole nearest to the column's
+   median frequency and damping.
 
 The band-edge (out-of-band) criterion and the mode-shape criterion (MPC) act in
 :func:`emacorr.ema.fit`, which fits a band slightly wider than the one reported.
@@ -61,7 +66,7 @@ __all__ = ["RejectedColumn", "SelectedPoles", "select_poles", "select_poles_at"]
 class RejectedColumn:
     """A column of stable poles that did not become a mode, and why.
 
-    ``reason`` one of "damping", "short", "intermittent", "unstable", "duplicate", "out_of_band", "mpc";
+    ``reason`` one of "damping", "short", "intermittent", "unstable", "low_confidence", "duplicate", "shadow", "out_of_band", "mpc";
     ``detail`` the same in words with the numbers that decided.
     """
 
@@ -182,6 +187,9 @@ def select_poles(
     min_length: float = 0.2,
     damping_range: tuple[float, float] = (1e-4, 0.2),
     min_stable: float = 0.15,
+    min_confidence: float = 0.5,
+    shadow_bw: float = 0.75,
+    shadow_support: float = 0.5,
     f_min_hz: float = 1e-3,
     max_poles: int = 6000,
 ) -> SelectedPoles:
@@ -197,6 +205,9 @@ def select_poles(
     min_fraction : minimum share of the solved orders from a column's onset at which it is stable.
     damping_range : (lowest, highest) median damping ratio of a mode.
     min_stable : minimum fraction of a column's poles stable in frequency, damping and vector.
+    min_confidence : minimum confidence of a mode (see the module doc).
+    shadow_bw, shadow_support : a column closer than ``shadow_bw`` half-power bandwidths to a
+        mode with more than 1 / ``shadow_support`` times its orders is that mode's shadow.
     f_min_hz : poles below this (and 0 Hz) are never selected.
     max_poles : at most this many stable poles (the highest orders) are clustered.
 
@@ -270,8 +281,13 @@ def select_poles(
             continue
         score = np.abs(f[mem] - fm) / fm / max(freq_tol, bw_fraction * abs(zm)) + np.abs(z[mem] - zm) / max(abs(zm), 1e-12)
         rep = mem[np.argmin(score)]
+        conf = float(min(1.0, share) * (0.5 + 0.5 * s_frac))
+        if conf < min_confidence:
+            rej("low_confidence", f"confidence {conf:.2f} < {min_confidence:g} (stable at {share:.0%} of the orders "
+                                  f"from its onset, {s_frac:.0%} of its poles fully stable)")
+            continue
         cols.append(dict(rep=rep, support=n_sup, spread=float(np.std(f[mem])), onset=onset, share=float(share),
-                         conf=float(min(1.0, share) * (0.5 + 0.5 * s_frac)), fm=fm, zm=zm))
+                         conf=conf, fm=fm, zm=zm))
     if not cols:
         raise SolverError(
             f"select_poles: {idx.size} stable poles in {stab.f_lo_hz:g}..{stab.f_hi_hz:g} Hz but no "
@@ -293,6 +309,19 @@ def select_poles(
                 c = cols[lose]
                 rejected.append(RejectedColumn(c["fm"], c["zm"], c["support"], c["onset"], c["share"], "duplicate",
                                                f"same mode as the better supported column at {f[cols[win]['rep']]:.2f} Hz"))
+    cols = [c for c, k in zip(cols, keep_m) if k]
+    # a short column inside the half-power band of a much longer one: a shadow of its peak
+    keep_m = np.ones(len(cols), bool)
+    for a in range(len(cols)):
+        for b in range(len(cols)):
+            ca, cb = cols[a], cols[b]
+            if a == b or not keep_m[a] or cb["support"] >= shadow_support * ca["support"]:
+                continue
+            if abs(cb["fm"] - ca["fm"]) < shadow_bw * 2 * abs(ca["zm"]) * ca["fm"]:
+                keep_m[b] = False
+                rejected.append(RejectedColumn(cb["fm"], cb["zm"], cb["support"], cb["onset"], cb["share"], "shadow",
+                                               f"{cb['support']} orders, within {shadow_bw:g} half-power bandwidth of "
+                                               f"the mode at {ca['fm']:.2f} Hz ({ca['support']} orders)"))
     cols = [c for c, k in zip(cols, keep_m) if k]
     reps = np.array([c["rep"] for c in cols])
     rejected.sort(key=lambda r: r.frequency_hz)
