@@ -39,6 +39,7 @@ COMMANDS: dict[str, str] = {
     "fit": "_fit",
     "fe": "_fe",
     "correlate": "_correlate",
+    "update": "_update",
     "select": "_select",
     "simulate": "_simulate",
     "study": "_study",

@@ -8,7 +8,7 @@ import matplotlib or pyvista.
 module                    functions
 ========================  =============================================================
 ``tables``                Table 2 and other tables as CSV / Markdown / LaTeX / HTML
-``correlation_plots``     MAC matrix, FE-against-test frequency plot
+``correlation_plots``     MAC matrix, FE-against-test frequency plot, before/after-update differences
 ``shapes3d``              test wireframe beside FE surface, PNG and animated GIF
 ``ema_plots``             stabilization chart, CMIF/MIF, FRF overlay, coherence
 ``gear_plots``            mesh stiffness over a mesh cycle, static transmission error
@@ -23,7 +23,7 @@ import importlib
 
 _WHERE = {
     "tables": ("format_table", "to_markdown", "to_latex", "to_html", "to_csv", "write_tables", "TABLE_FORMATS"),
-    "correlation_plots": ("plot_mac", "plot_frequencies", "save_figure"),
+    "correlation_plots": ("plot_mac", "plot_frequencies", "plot_update_differences", "save_figure"),
     "shapes3d": ("node_displacements", "plot_mode_pair", "write_pair_png", "write_pair_gif", "mode_mesh",
                  "write_geometry_png"),
     "ema_plots": ("plot_stabilization", "plot_cmif", "plot_mif", "plot_frf_overlay", "plot_coherence", "plot_frfs"),

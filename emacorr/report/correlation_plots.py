@@ -17,7 +17,7 @@ from .._atomic import atomic_path
 from ..errors import DimensionError, ParameterError
 from ._figure import new_ax
 
-__all__ = ["plot_frequencies", "plot_mac", "save_figure"]
+__all__ = ["plot_frequencies", "plot_mac", "plot_update_differences", "save_figure"]
 
 
 def plot_mac(
@@ -111,6 +111,34 @@ def plot_frequencies(
     ax.set_ylabel("FE frequency / Hz")
     ax.grid(True, lw=0.3)
     ax.legend(loc="upper left", fontsize=8)
+    ax.set_title(title)
+    return ax
+
+
+def plot_update_differences(labels: Sequence[str], before_pct, after_pct, *, band_pct: float = 1.0, ax=None,
+                            title: str = "Frequency differences before and after updating"):
+    """Paired-mode frequency differences (FE - test)/test in % before and after model updating,
+    one pair of bars per test mode (``labels``), with a +-``band_pct`` % band."""
+    b = np.asarray(before_pct, dtype=float).reshape(-1)
+    a = np.asarray(after_pct, dtype=float).reshape(-1)
+    if not (len(b) == len(a) == len(labels)):
+        raise DimensionError(f"plot_update_differences: {len(labels)} labels, {len(b)} before, {len(a)} after")
+    if b.size == 0:
+        raise ParameterError("plot_update_differences: no pairs to plot")
+    if not (np.all(np.isfinite(b)) and np.all(np.isfinite(a))):
+        raise ParameterError("plot_update_differences: differences hold NaN or inf")
+    if ax is None:
+        ax = new_ax((max(5.0, 0.35 * len(b) + 2.0), 3.8))
+    x = np.arange(len(b))
+    ax.axhspan(-band_pct, band_pct, color="tab:green", alpha=0.15, label=f"±{band_pct:g} %")
+    ax.bar(x - 0.2, b, width=0.4, color="tab:gray", label="before")
+    ax.bar(x + 0.2, a, width=0.4, color="tab:blue", label="after")
+    ax.axhline(0.0, color="k", lw=0.6)
+    ax.set_xticks(x, list(labels), rotation=90, fontsize=7)
+    ax.set_xlabel("test mode")
+    ax.set_ylabel("(FE - test) / test / %")
+    ax.grid(True, axis="y", lw=0.3)
+    ax.legend(fontsize=8)
     ax.set_title(title)
     return ax
 

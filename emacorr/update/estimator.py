@@ -15,8 +15,8 @@ may move.  ``mu`` is the Levenberg-Marquardt damping: 0 (a Gauss-Newton step) wh
 objective decreases, raised tenfold when a step increases it.
 
 Stopping rules (``stop_reason``): ``"step"`` -- the largest accepted relative parameter step is
-below ``xtol`` (default 1e-4); ``"objective"`` -- the objective fell by less than ``ftol``
-(relative, default 1e-6); ``"max_iterations"``; ``"no_decrease"`` -- ten raises of ``mu``
+below ``xtol`` (default 1e-3, i.e. 0.1 %); ``"objective"`` -- the objective fell by less than
+``ftol`` (relative, default 1e-4); ``"max_iterations"``; ``"no_decrease"`` -- ten raises of ``mu``
 without a decrease.  The first two count as converged.
 
 After the last step: posterior covariance ``(J^T J + P)^-1`` (P = diag(1 / prior_std^2)) at the
@@ -35,6 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import lsq_linear
 
+from .._blas import blas_threads
 from ..errors import EmacorrWarning, ParameterError
 from ..fe.config import HousingConfig
 from ..fe.eigen import solve_band
@@ -47,6 +48,9 @@ from .sensitivities import eigenvalue_derivatives, mac_derivative, matrix_deriva
 __all__ = ["UpdateResult", "update"]
 
 TWO_PI = 2.0 * np.pi
+#: default stopping rules: largest relative parameter step, relative objective decrease
+XTOL = 1e-3
+FTOL = 1e-4
 
 
 @dataclass(frozen=True, eq=False)
@@ -130,15 +134,26 @@ def _jacobian(model, modes: ModeSet, resp: Responses, params, scale, w: Response
 
 def update(cfg: HousingConfig, params, test: ModeSet, *, test_geometry=None, fe_max_hz: float | None = None,
            min_mac: float = 0.6, weights: ResponseWeights | None = None, prior_std=0.3, max_iterations: int = 20,
-           xtol: float = 1e-4, ftol: float = 1e-6, shape_method: str = "expansion", **map_options) -> UpdateResult:
+           xtol: float = XTOL, ftol: float = FTOL, shape_method: str = "expansion", **map_options) -> UpdateResult:
     """Update the parameters ``params`` of the housing ``cfg`` so that its modes match ``test``.
 
-    ``test``: test modes (with ``test_geometry`` for a spatial mapping onto the FE mesh);
-    ``fe_max_hz``: top of the FE band (default 1.3 x the highest test frequency);
-    ``prior_std``: relative parameter standard deviation (scalar or one per parameter);
-    ``weights``: the test confidence (:class:`ResponseWeights`).  See the module docstring for
-    the method and the stopping rules.
+    ``test``: test modes (with ``test_geometry`` for a spatial mapping onto the FE mesh, else
+    matched by DOF label); ``fe_max_hz``: top of the FE band (default 1.3 x the highest test
+    frequency); ``min_mac``: pairs need this MAC; ``prior_std``: relative parameter standard
+    deviation (scalar or one per parameter); ``weights``: the test confidence
+    (:class:`ResponseWeights`); ``max_iterations``, ``xtol``, ``ftol``: stopping rules;
+    ``shape_method``: "expansion" (fast) or "nelson" (exact, one factorisation per paired mode)
+    for the MAC rows of the Jacobian; ``map_options`` go to :func:`emacorr.correlate.map_dofs`.
+    See the module docstring for the method.  Dense steps run on one BLAS thread.
     """
+    with blas_threads(1):
+        return _update(cfg, params, test, test_geometry=test_geometry, fe_max_hz=fe_max_hz, min_mac=min_mac,
+                       weights=weights, prior_std=prior_std, max_iterations=max_iterations, xtol=xtol, ftol=ftol,
+                       shape_method=shape_method, **map_options)
+
+
+def _update(cfg, params, test, *, test_geometry, fe_max_hz, min_mac, weights, prior_std, max_iterations, xtol, ftol,
+            shape_method, **map_options) -> UpdateResult:
     t0 = time.perf_counter()
     w = weights or ResponseWeights()
     params = tuple(params)
@@ -258,7 +273,7 @@ def update(cfg: HousingConfig, params, test: ModeSet, *, test_geometry=None, fe_
     if not converged:
         notes.append(f"update did not converge ({stop}) after {it} iterations")
     for n in notes:
-        warnings.warn(EmacorrWarning(f"update: {n}"), stacklevel=2)
+        warnings.warn(EmacorrWarning(f"update: {n}"), stacklevel=4)
     return UpdateResult(params, x0 * scale, x * scale, sd * scale, corr, sv, tuple(history), len(history) - 1,
                         fe_solves, converged, stop, before, resp, c_x, modes, model.geometry,
                         time.perf_counter() - t0, tuple(notes))
