@@ -52,6 +52,9 @@ def add_input_options(p) -> None:
                    help="rigid best fit of the test frame onto the FE frame from >= 3 node pairs "
                    "(test node id : FE node id, comma-separated), when the two frames differ")
     p.add_argument("--fe-max-hz", type=float, default=3000.0, help="band top for --fe housing (default 3000 Hz)")
+    p.add_argument("--complex-shapes", action="store_true",
+                   help="MAC of complex test shapes as they are (from 'emacorr fit --complex-shapes --out'); "
+                   "default: the real normal-mode approximation of complex shapes, as for the API")
 
 
 def parse_node_pairs(text: str) -> tuple[list[int], list[int]]:
@@ -131,19 +134,30 @@ def run_correlation(args, test, tgeom, fe, fgeom):
         tr = rigid_fit(tgeom.coordinates_of(t_ids), fgeom.coordinates_of(f_ids))
         log.info("rigid alignment from %d node pairs: rms residual %.3g m", len(t_ids), tr.rms_residual_m)
         opts["alignment"] = tr
+    shapes = "complex" if getattr(args, "complex_shapes", False) else "real"
+    if shapes == "complex" and not test.is_complex:
+        from ._common import warn
+
+        warn(f"--complex-shapes: {args.test} holds real shapes (write complex ones with 'emacorr fit "
+             f"--complex-shapes --out'); the MAC is of real shapes")
     return correlate(test, fe, test_geometry=tgeom if spatial else None, fe_geometry=fgeom if spatial else None,
-                     min_mac=args.min_mac, freq_window_pct=args.freq_window_pct, **opts)
+                     min_mac=args.min_mac, freq_window_pct=args.freq_window_pct, shapes=shapes, **opts)
 
 
-def write_outputs(out_dir: Path, c, tgeom, fgeom, *, gif: bool = False, max_pictures: int = 12) -> list[Path]:
-    """Table 2 in four formats, the MAC and frequency plots, shape pictures per pair."""
+def write_outputs(out_dir: Path, c, tgeom, fgeom, *, gif: bool = False, max_pictures: int = 12,
+                  max_pictures_option: str = "--max-pictures") -> list[Path]:
+    """Table 2 in four formats, the MAC and frequency plots, shape pictures per pair.
+
+    A cap on the pictures is said in one warning naming ``max_pictures_option`` (the study
+    passes its key)."""
     import numpy as np
 
     from ..correlate.mac import modal_scale_factor
     from ..report.correlation_plots import plot_frequencies, plot_mac, save_figure
     from ..report.tables import write_tables
 
-    written = list(write_tables(c.table2(), out_dir, "table2", title="Natural frequencies: test against FE").values())
+    written = list(write_tables(c.table2(), out_dir, "table2",
+                                title=f"Natural frequencies: test against FE; {c.mac_label}").values())
     p = c.pairing
     ax = plot_mac(c.mac, test_hz=c.test.frequency_hz, fe_hz=c.fe.frequency_hz,
                   pairs=list(zip(p.test_index.tolist(), p.fe_index.tolist())))
@@ -166,7 +180,7 @@ def write_outputs(out_dir: Path, c, tgeom, fgeom, *, gif: bool = False, max_pict
     if len(p) > max_pictures:
         from ._common import warn
 
-        warn(f"--max-pictures {max_pictures}: shape pictures for the first {max_pictures} of {len(p)} pairs; "
+        warn(f"{max_pictures_option} {max_pictures}: shape pictures for the first {max_pictures} of {len(p)} pairs; "
              f"all {len(p)} are in table2.csv")
     for k in range(min(len(p), max_pictures)):
         i, j = int(p.test_index[k]), int(p.fe_index[k])

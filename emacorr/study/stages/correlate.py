@@ -60,7 +60,8 @@ def run(ctx) -> dict:
     if len(p) == 0:
         raise StudyError(f"{ctx.study.where('correlate', 'min_mac')}: no test mode pairs with an FE mode at MAC >= "
                          f"{o['min_mac']:g}; the reduced set would be empty")
-    write_outputs(ctx.out, c, tgeom, fgeom, max_pictures=o["shape_pictures"])
+    write_outputs(ctx.out, c, tgeom, fgeom, max_pictures=o["shape_pictures"],
+                  max_pictures_option=f"{ctx.study.where('correlate', 'shape_pictures')} =")
     sa = np.asarray(c.test.shapes)[:, p.test_index]
     sb = np.asarray(c.fe_at_test.shapes)[:, p.fe_index]
     save_arrays(ctx.out / "pairing.npz", {
@@ -109,7 +110,8 @@ def report(entry, study, entries) -> list:
     sub = (Section("shapes", "Test and FE shapes of the pairs", figures=tuple(shapes)),) if shapes else ()
     return [Section("correlation", "Correlation", paragraphs=paras, facts=tuple(facts),
                     tables=(Table("Table 2: natural frequencies, test against FE", t2, id="table2",
-                                  caption="Difference = (FE - test) / test; MAC of the paired shapes. The same "
+                                  caption="Difference = (FE - test) / test; MAC of the paired shapes (the real normal-mode "
+                                          "approximation of the test shapes). The same "
                                           "table is in table2.csv, table2.md and table2.tex beside this report."),),
                     figures=tuple(figs), subsections=sub)]
 
