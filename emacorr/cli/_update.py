@@ -132,6 +132,16 @@ def run(args) -> int:
     opts = {}
     if tgeom is not None:
         opts = {"tol_m": args.tol_m, "check_scale": not args.no_scale_check}
+    if args.align_nodes:
+        if tgeom is None:
+            raise ParameterError("--align-nodes needs a test geometry (in the mode file or --test-geometry)")
+        from ..correlate import rigid_fit
+        from ..fe import build_housing
+        from ._correlate import parse_node_pairs
+
+        t_ids, f_ids = parse_node_pairs(args.align_nodes)
+        fgeom = build_housing(cfg).geometry  # the mesh does not change while updating
+        opts["alignment"] = rigid_fit(tgeom.coordinates_of(t_ids), fgeom.coordinates_of(f_ids))
     band = max(args.fe_max_hz, 1.3 * float(max(test.frequency_hz)))
     w = ResponseWeights(freq_std=args.freq_std_pct / 100.0, mac_std=args.mac_std, use_mac=not args.no_mac)
     res = update(cfg, params, test, test_geometry=tgeom, fe_max_hz=band, min_mac=args.min_mac, weights=w,

@@ -45,6 +45,7 @@ def plan(study: Study, until: str | None = None) -> list[Stage]:
 
 def _key(st: Stage, study: Study, entries: dict[str, Entry]) -> str:
     deps = list(entries) if st.depends == ("*",) else list(st.depends)
+    deps += [d for d in st.optional_depends if d in entries and d not in deps]
     missing = [d for d in deps if d not in entries]
     if missing:
         raise StudyError(f"stage {st.name} needs stage(s) {missing} first")  # pragma: no cover - registry order bug

@@ -68,7 +68,9 @@ class Stage:
     """One stage of the study.
 
     ``sections``: study-file sections this stage reads, each a tuple of :class:`Option`.
-    ``depends``: stages whose entries ``run`` reads (their keys enter this stage's key).
+    ``depends``: stages whose entries ``run`` reads (their keys enter this stage's key);
+    ``optional_depends``: stages read when they ran (not skipped by ``applies``), whose keys then
+    enter this stage's key too.
     ``run(ctx) -> summary``; ``check(study)`` validates what needs the input files (before
     any stage runs); ``inputs(study)`` lists files read implicitly (bundled defaults) whose
     content enters the key; ``applies(study)`` is False when the stage has nothing to do for
@@ -87,3 +89,4 @@ class Stage:
     applies: Callable[[Any], bool] | None = None
     report: Callable[..., list] | None = None
     exports: dict[str, str] = field(default_factory=dict)
+    optional_depends: tuple[str, ...] = ()

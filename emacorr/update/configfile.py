@@ -51,9 +51,25 @@ def _set_key(lines: list[str], start: int, end: int, key: str, value: str, note:
 
 
 def updated_toml(source_text: str, cfg: HousingConfig, params: list[Parameter], values, std=None, *,
-                 source: str = "<source>") -> str:
-    """``source_text`` (a housing TOML that gives ``cfg``) with ``values`` of ``params`` written in."""
+                 source: str = "<source>", extra: dict[str, float] | None = None) -> str:
+    """``source_text`` (a housing TOML that gives ``cfg``, up to the ``extra`` keys) with ``values``
+    of ``params`` written in.
+
+    ``extra``: plain ``"section.key": value`` settings that ``cfg`` has and the source text does not
+    (e.g. a study's ``fe.element_size_m`` override), written in too, so that the file reproduces
+    the model that was updated.
+    """
     lines = source_text.splitlines()
+    for skey, val in (extra or {}).items():
+        sec, key = skey.split(".", 1)
+        found = [x for x in _sections(lines) if x[0] == sec and not x[1]]
+        note = "set by the run that updated this housing"
+        if found:
+            _, _, a, b = found[0]
+            if not _set_key(lines, a, b, key, _fmt(val), note):
+                lines.insert(a, f"{key} = {_fmt(val)}  # {note}")
+        else:
+            lines += ["", f"[{sec}]", f"{key} = {_fmt(val)}  # {note}"]
     std = [None] * len(params) if std is None else list(std)
     new_cfg = apply(cfg, params, values)
     for p, v, s in zip(params, values, std):

@@ -1,7 +1,8 @@
 """Stage ``select``: the reduced casing mode set for the simulator (``emacorr select``).
 
 Library call: :func:`emacorr.select.choose_modes` on the FE modes of the ``fe`` entry and the
-pairs of the ``correlate`` entry (no second FE solve, no second correlation).
+pairs of the ``correlate`` entry (no second FE solve, no second correlation) -- or, when the
+optional ``update`` stage ran, on the updated model's modes and pairs from its entry.
 Entry: ``reduced.npz``, ``reduced_modes.uff`` (UFF 55 + FE nodes, exported), ``selection.csv``.
 """
 
@@ -48,9 +49,11 @@ def run(ctx) -> dict:
     study = ctx.study
     o = ctx.options("select")
     min_mac = study.options["correlate"]["min_mac"] if o["min_mac"] is None else o["min_mac"]
-    a = load_arrays(ctx.entry("fe").path("fe.npz"))
+    # with an [update] section the reduced set comes from the updated model (its modes and pairs)
+    src = ctx.upstream.get("update")
+    a = load_arrays((src or ctx.entry("fe")).path("fe.npz"))
     fe, fgeom = unpack_modes(a), unpack_geometry(a)
-    pairing = load_pairing(ctx.entry("correlate"))
+    pairing = load_pairing(src or ctx.entry("correlate"))
     with study_error(study.where("select", "bearing_dofs")):
         sel = choose_modes(fe, pairing, freq_tol_pct=o["freq_tol_pct"], min_mac=min_mac, bearing_dofs=_bearing(study),
                            min_flex_fraction=o["min_flex_fraction"])
@@ -85,4 +88,5 @@ def report(entry, study, entries) -> list:
 
 
 STAGE = Stage(name="select", title="Reduced mode set", sections={"select": SELECT}, depends=("fe", "correlate"),
-              run=run, check=check, report=report, exports={"reduced_modes.uff": "reduced_modes.uff"})
+              run=run, check=check, report=report, exports={"reduced_modes.uff": "reduced_modes.uff"},
+              optional_depends=("update",))
