@@ -125,15 +125,15 @@ def run(args) -> int:
 
 def _plots(r, folder) -> list:
     from .._atomic import atomic_path
-    from ..report.ema_plots import plot_cmif, plot_coherence, plot_frf_overlay, plot_stabilization
+    from ..report.ema_plots import frf_unit, plot_cmif, plot_coherence, plot_frf_overlay, plot_stabilization
     from ._common import ensure_out_dir
 
     out = ensure_out_dir(folder)
     band = r.band_frf
     figs = {
         "stabilization.png": plot_stabilization(r.stabilization, frequency_hz=band.frequency_hz, curve=r.cmif[0],
-                                                selected_hz=r.modes.frequency_hz),
-        "cmif.png": plot_cmif(band.frequency_hz, r.cmif, selected_hz=r.modes.frequency_hz),
+                                                selected_hz=r.modes.frequency_hz, unit=frf_unit(band.kind)),
+        "cmif.png": plot_cmif(band.frequency_hz, r.cmif, selected_hz=r.modes.frequency_hz, unit=frf_unit(band.kind)),
         "frf_overlay.png": plot_frf_overlay(band, r.synthesised),
     }
     if band.coherence is not None:

@@ -21,7 +21,8 @@ def add_parser(sub) -> None:
     p.add_argument("--revolutions", type=int, help="recorded revolutions per speed (default from the config)")
     p.add_argument("--workers", type=int, help="parallel processes (default from the config)")
     p.add_argument("--dask", metavar="ADDRESS", help="run the speed groups on a dask.distributed scheduler")
-    p.add_argument("--out", help="folder for spectra CSV, waterfall/orbits/dynamic-factor PNG")
+    p.add_argument("--out", help="folder for summary.csv, mesh_orders.csv, spectra.npz (compressed), speed-frequency "
+                   "maps, mesh-order, orbit and dynamic-factor PNGs")
     p.add_argument("--json", action="store_true", help="print ONE JSON object with the results")
     p.add_argument("--time-histories", action="store_true",
                    help="also write OUT/time_histories.h5: the recorded sensor accelerations per speed (HDF5 run "
@@ -118,65 +119,7 @@ def sweep_summary(res, msys, elapsed_s: float, *, dynamic_factor=None, peaks=Non
 
 
 def _write_outputs(out, res, msys, df=None) -> list:
-    if df is None:
-        df = res.dynamic_factor()
-    import matplotlib
+    """The files of ``--out`` (:func:`emacorr.cli._sim_outputs.write_outputs`)."""
+    from ._sim_outputs import write_outputs
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    import numpy as np
-
-    from .._atomic import atomic_open, atomic_path
-    from ..report.sim_plots import plot_dynamic_factor, plot_orbits, plot_waterfall
-
-    spectra = res.spectra()
-    rpm = res.speeds_rpm
-    with atomic_open(out / "spectra.csv", "w", newline="") as fh:
-        fh.write("# casing acceleration spectra, rectangular window over an integer number of revolutions; "
-                 "amplitude 0-pk and RMS in m/s^2\n")
-        fh.write("speed_rpm,sensor,frequency_hz,amplitude_0pk_m_s2,rms_m_s2\n")
-        for r, (f, a) in zip(rpm, spectra):
-            for i, s in enumerate(res.sensor_names):
-                rms = a[i] / np.sqrt(2.0)
-                rms[0] = a[i][0]
-                for fk, ak, rk in zip(f, a[i], rms):
-                    fh.write(f"{r:.6g},{s},{fk:.10g},{ak:.10g},{rk:.10g}\n")
-    with atomic_open(out / "summary.csv", "w", newline="") as fh:
-        amp = res.mesh_amplitude(1)
-        dte = res.dte_peak_to_peak_m()
-
-        def num(x):  # undefined (NaN: dynamic factor at zero load) -> blank
-            return f"{x:.8g}" if x == x else ""
-
-        fh.write("speed_rpm,mesh_frequency_hz," + ",".join(f"{s}_mesh_0pk_m_s2" for s in res.sensor_names)
-                 + "," + ",".join(f"dynamic_factor_{j + 1}" for j in range(df.shape[1]))
-                 + "," + ",".join(f"dte_pp_m_{j + 1}" for j in range(df.shape[1])) + "\n")
-        for i, r in enumerate(rpm):
-            fh.write(f"{r:.6g},{r / 60 * res.mesh_orders[0]:.8g}," + ",".join(f"{x:.8g}" for x in amp[i]) + ","
-                     + ",".join(num(x) for x in df[i]) + "," + ",".join(f"{x:.8g}" for x in dte[i]) + "\n")
-    fmax = min(float(spectra[0][0][-1]), 3.2 * float(np.max(res.mesh_orders)) * rpm.max() / 60)
-    for i, s in enumerate(res.sensor_names):
-        ax = plot_waterfall(rpm, spectra, res.mesh_orders, sensor=i, f_max_hz=fmax, title=f"casing acceleration, {s}")
-        with atomic_path(out / f"waterfall_{s}.png") as tmp:
-            ax.figure.savefig(tmp, dpi=110)
-        plt.close(ax.figure)
-    # one recorded revolution about the mean, 360 points per revolution (groups differ in step)
-    parts = []
-    for g in res.groups:
-        o = g.orbits_m[:, 0]
-        n = g.steps_per_rev
-        idx = np.linspace(o.shape[-1] - n, o.shape[-1] - 1, 360).round().astype(int)
-        parts.append(o[..., idx] - o.mean(axis=-1, keepdims=True))
-    orb = np.concatenate(parts, axis=0)
-    sel = np.unique(np.linspace(0, len(rpm) - 1, min(6, len(rpm))).round().astype(int))
-    ax = plot_orbits(orb[sel], rpm[sel], title="gear-centre orbits (one revolution, about the mean)")
-    fig = np.atleast_1d(ax)[0].figure
-    with atomic_path(out / "orbits.png") as tmp:
-        fig.savefig(tmp, dpi=110)
-    plt.close(fig)
-    ax = plot_dynamic_factor(rpm, df, res.dte_peak_to_peak_m())
-    with atomic_path(out / "dynamic_factor.png") as tmp:
-        ax.figure.savefig(tmp, dpi=110)
-    plt.close(ax.figure)
-    return [out / "spectra.csv", out / "summary.csv", *(out / f"waterfall_{s}.png" for s in res.sensor_names),
-            out / "orbits.png", out / "dynamic_factor.png"]
+    return write_outputs(out, res, msys, df)

@@ -29,7 +29,8 @@ _WHERE = {
     "ema_plots": ("plot_stabilization", "plot_cmif", "plot_mif", "plot_frf_overlay", "plot_coherence", "plot_frfs"),
     "html": ("Figure", "Section", "Table", "render_report", "write_report"),
     "gear_plots": ("plot_mesh_stiffness", "plot_static_te"),
-    "sim_plots": ("plot_waterfall", "plot_spectrum", "plot_orbits", "plot_dynamic_factor", "plot_mesh_amplitude"),
+    "sim_plots": ("plot_waterfall", "plot_spectrum", "plot_orbits", "plot_dynamic_factor", "plot_mesh_amplitude",
+                  "plot_speed_map", "plot_mesh_orders"),
 }
 _MODULE_OF = {name: mod for mod, names in _WHERE.items() for name in names}
 

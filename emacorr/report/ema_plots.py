@@ -13,7 +13,16 @@ import numpy as np
 from ..errors import DimensionError, ParameterError
 from ._figure import new_ax
 
-__all__ = ["plot_cmif", "plot_coherence", "plot_frf_overlay", "plot_frfs", "plot_mif", "plot_stabilization"]
+__all__ = ["FRF_UNITS", "frf_unit", "plot_cmif", "plot_coherence", "plot_frf_overlay", "plot_frfs", "plot_mif",
+           "plot_stabilization"]
+
+#: the SI unit of each FRF kind (what |H| and the CMIF singular values are in)
+FRF_UNITS = {"accelerance": "m/s²/N", "mobility": "m/s/N", "receptance": "m/N", "transmissibility": "-"}
+
+
+def frf_unit(kind: str | None) -> str:
+    """'accelerance' -> 'm/s²/N' (the kind itself when it has no known unit)."""
+    return FRF_UNITS.get(str(kind), str(kind))
 
 _STYLE = {  # status -> (marker, colour, label)
     "o": ("o", "0.7", "new"),
@@ -24,13 +33,14 @@ _STYLE = {  # status -> (marker, colour, label)
 }
 
 
-def plot_stabilization(stab, *, frequency_hz=None, curve=None, selected_hz=None, ax=None, title="Stabilization"):
+def plot_stabilization(stab, *, frequency_hz=None, curve=None, selected_hz=None, ax=None, title="Stabilization",
+                       unit: str | None = None):
     """Poles per model order (markers by status) over a background curve.
 
     ``stab`` a :class:`~emacorr.ema.stabilization.StabilizationResult`;
     ``frequency_hz`` / ``curve`` (n_f,) the background (first CMIF curve or a
     summed FRF), drawn on a log scale on a twin axis; ``selected_hz`` vertical
-    lines at the selected modes.
+    lines at the selected modes; ``unit`` the curve's unit (e.g. ``frf_unit(frf.kind)``).
     """
     ax = ax or new_ax((10, 5.5))
     if curve is not None:
@@ -38,7 +48,7 @@ def plot_stabilization(stab, *, frequency_hz=None, curve=None, selected_hz=None,
             raise DimensionError("plot_stabilization: curve and frequency_hz must have one shape")
         tw = ax.twinx()
         tw.semilogy(frequency_hz, np.abs(curve), color="0.3", lw=0.8)
-        tw.set_ylabel("CMIF / |H|")
+        tw.set_ylabel(f"CMIF ({unit})" if unit else "CMIF / |H|")
         ax.set_zorder(tw.get_zorder() + 1)
         ax.patch.set_visible(False)
     for code, (marker, colour, label) in _STYLE.items():
@@ -57,8 +67,8 @@ def plot_stabilization(stab, *, frequency_hz=None, curve=None, selected_hz=None,
     return ax
 
 
-def plot_cmif(frequency_hz, cmif_values, *, selected_hz=None, ax=None, title="CMIF"):
-    """Singular-value curves (n_sv, n_f) on a log scale."""
+def plot_cmif(frequency_hz, cmif_values, *, selected_hz=None, ax=None, title="CMIF", unit: str | None = None):
+    """Singular-value curves (n_sv, n_f) on a log scale; ``unit`` that of the FRFs (``frf_unit(kind)``)."""
     cm = np.atleast_2d(np.asarray(cmif_values))
     f = np.asarray(frequency_hz)
     if cm.shape[1] != f.shape[0]:
@@ -70,7 +80,7 @@ def plot_cmif(frequency_hz, cmif_values, *, selected_hz=None, ax=None, title="CM
         for fs in np.atleast_1d(selected_hz):
             ax.axvline(float(fs), color="tab:red", lw=0.8, alpha=0.6)
     ax.set_xlabel("frequency (Hz)")
-    ax.set_ylabel("CMIF")
+    ax.set_ylabel(f"CMIF: singular values of H ({unit})" if unit else "CMIF: singular values of H")
     ax.set_title(title)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7)
@@ -85,7 +95,7 @@ def plot_mif(frequency_hz, mif_values, *, ax=None, title="MIF"):
         ax.plot(frequency_hz, row, lw=1.0, label=f"reference {k + 1}")
     ax.set_ylim(0, 1.05)
     ax.set_xlabel("frequency (Hz)")
-    ax.set_ylabel("MIF")
+    ax.set_ylabel("MIF (-)")
     ax.set_title(title)
     ax.legend(fontsize=7)
     return ax
@@ -112,7 +122,7 @@ def plot_frf_overlay(frf, synthesised, *, pairs=None, max_curves: int = 4, ax=No
         line = ax.semilogy(frf.frequency_hz, np.abs(frf.data[o, i]), lw=1.0, label=f"{rl[o]} / {fl[i]}")[0]
         ax.semilogy(frf.frequency_hz, np.abs(syn[o, i]), ls="--", lw=1.0, color=line.get_color())
     ax.set_xlabel("frequency (Hz)")
-    ax.set_ylabel(f"|H| ({frf.kind})")
+    ax.set_ylabel(f"|H|, {frf.kind} ({frf_unit(frf.kind)})")
     ax.set_title(title + " (dashed: synthesised)")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7)
@@ -131,7 +141,7 @@ def plot_coherence(frf, *, pairs=None, ax=None, title="Coherence"):
         ax.plot(frf.frequency_hz, frf.coherence[o, i], lw=1.0, label=f"{rl[o]} / {fl[i]}")
     ax.set_ylim(0, 1.05)
     ax.set_xlabel("frequency (Hz)")
-    ax.set_ylabel("coherence")
+    ax.set_ylabel("coherence (-)")
     ax.set_title(title)
     ax.legend(fontsize=7)
     return ax
@@ -153,7 +163,7 @@ def plot_frfs(frf, *, ax=None, max_curves: int = 400, title="Measured FRFs"):
         ax.semilogy(f, np.maximum(row, np.finfo(float).tiny), lw=0.4, color="0.75")
     ax.semilogy(f, np.sqrt(np.mean(mag**2, axis=0)), lw=1.6, color="tab:blue", label=f"RMS of {len(mag)} FRFs")
     ax.set_xlabel("frequency (Hz)")
-    ax.set_ylabel(f"|H| ({frf.kind})")
+    ax.set_ylabel(f"|H|, {frf.kind} ({frf_unit(frf.kind)})")
     ax.set_title(title)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)

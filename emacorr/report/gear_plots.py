@@ -47,10 +47,10 @@ def plot_static_te(ste, *, ax=None, label: str | None = None, title: str = "Stat
     ax = ax if ax is not None else new_ax((6.4, 3.6))
     d = np.asarray(ste.delta_m) * 1e6
     lab = label or f"{ste.torque_nm:g} N m"
-    lab += f": p-p {ste.peak_to_peak_m * 1e6:.2f} um, 1st harmonic {ste.harmonic_amplitudes_m[0] * 1e6:.2f} um"
+    lab += f": p-p {ste.peak_to_peak_m * 1e6:.2f} µm, 1st harmonic {ste.harmonic_amplitudes_m[0] * 1e6:.2f} µm"
     ax.plot(np.asarray(ste.s), d, lw=1.5, label=lab)
     ax.set_xlabel("mesh position s (mesh cycles)")
-    ax.set_ylabel("STE (um)")
+    ax.set_ylabel("STE (µm)")
     ax.set_xlim(0, 1)
     ax.set_title(title)
     ax.grid(True, alpha=0.3)

@@ -139,21 +139,31 @@ def mode_mesh(modes: ModeSet, mode: int, geometry: Geometry, *, scale: float | N
     return base, deformed
 
 
-def _draw(pl, modes, mode, geometry, *, surface: bool, title: str, factor: float = 1.0) -> list:
-    """Draw one mode into the current subplot; returns the moving meshes as (mesh, p0, dp, mag)
-    so that an animation can set ``points = p0 + c * dp`` without rebuilding the scene."""
+def _bar(title: str) -> dict:
+    """The colour scale of a shape picture: |displacement| over the mode's largest, 0-1."""
+    return {"title": title, "n_labels": 3, "fmt": "%.1f", "color": "black", "vertical": False,
+            "position_x": 0.25, "position_y": 0.04, "width": 0.5, "height": 0.06, "title_font_size": 12,
+            "label_font_size": 10}
+
+
+def _draw(pl, modes, mode, geometry, *, surface: bool, title: str, factor: float = 1.0,
+          bar_title: str = "displacement magnitude / max") -> list:
+    """Draw one mode into the current subplot with its colour scale (``bar_title``: unique per
+    subplot); returns the moving meshes as (mesh, p0, dp, mag) so that an animation can set
+    ``points = p0 + c * dp`` without rebuilding the scene."""
     pv = _pv()
+    bar = _bar(bar_title)
     base, deformed = mode_mesh(modes, mode, geometry, factor=factor)
     mag = np.asarray(deformed.point_data["displacement"]).copy()
     moving = [deformed]
     if surface and base.faces.size:
         pl.add_mesh(base, color="lightgrey", style="wireframe", opacity=0.3, line_width=0.5)
         pl.add_mesh(deformed, scalars="displacement", cmap="jet", clim=(0, 1), show_edges=False,
-                    show_scalar_bar=False, smooth_shading=False)
+                    scalar_bar_args=bar, smooth_shading=False)
     elif base.lines.size:
         pl.add_mesh(base, color="grey", style="wireframe", line_width=1, opacity=0.5)
         pl.add_mesh(deformed, scalars="displacement", cmap="jet", clim=(0, 1), style="wireframe", line_width=3,
-                    show_scalar_bar=False)
+                    scalar_bar_args=bar)
         dots = pv.PolyData(np.array(deformed.points))
         pl.add_mesh(dots, color="black", point_size=5, render_points_as_spheres=True)
         moving.append(dots)
@@ -162,7 +172,7 @@ def _draw(pl, modes, mode, geometry, *, surface: bool, title: str, factor: float
         pts = pv.PolyData(np.array(deformed.points))
         pts.point_data["displacement"] = mag
         pl.add_mesh(pts, scalars="displacement", cmap="jet", clim=(0, 1), point_size=10,
-                    render_points_as_spheres=True, show_scalar_bar=False)
+                    render_points_as_spheres=True, scalar_bar_args=bar)
         moving = [pts]
     pl.add_text(title, font_size=10, color="black")
     pl.view_isometric()
@@ -208,9 +218,11 @@ def _pair(test_modes, test_geometry, test_index, fe_modes, fe_geometry, fe_index
     fl = fe_label or f"FE mode {fe_index + 1}: {fe_modes.frequency_hz[fe_index]:.1f} Hz" + (
         "" if mac is None else f"  (MAC {mac:.2f})")
     plotter.subplot(0, 0)
-    moving = _draw(plotter, test_modes, test_index, test_geometry, surface=False, title=tl, factor=phase_factor)
+    moving = _draw(plotter, test_modes, test_index, test_geometry, surface=False, title=tl, factor=phase_factor,
+                   bar_title="test: displacement magnitude / max")
     plotter.subplot(0, 1)
-    moving += _draw(plotter, fe_modes, fe_index, fe_geometry, surface=True, title=fl, factor=phase_factor * fe_sign)
+    moving += _draw(plotter, fe_modes, fe_index, fe_geometry, surface=True, title=fl, factor=phase_factor * fe_sign,
+                    bar_title="FE: displacement magnitude / max")
     return plotter, moving
 
 

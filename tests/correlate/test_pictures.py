@@ -118,3 +118,15 @@ def test_plots_carry_the_numbers(corr):
     top = x > 0
     ratio = band[top, 1] / x[top]
     np.testing.assert_allclose(sorted(set(np.round(ratio, 12))), [0.95, 1.05])
+
+
+def test_shape_pictures_have_a_colour_scale(corr):
+    """Issue #17 item 6: each half of a pair picture carries its colour scale (displacement magnitude / max)."""
+    from emacorr.report.shapes3d import plot_mode_pair
+
+    c, tgeom, geom = corr
+    pl = plot_mode_pair(c.test, tgeom, 0, c.fe, geom, 0, window_size=(600, 300))
+    try:
+        assert set(pl.scalar_bars.keys()) == {"test: displacement magnitude / max", "FE: displacement magnitude / max"}
+    finally:
+        pl.close()

@@ -37,13 +37,17 @@ def test_zero_torque_sweep_finishes_with_finite_spectra_and_a_null_dynamic_facto
     # ONE warning, saying why, and that back-flank contact is not modelled
     warn = [l for l in cap.err.splitlines() if "dynamic factor undefined" in l]
     assert len(warn) == 1 and "back-flank" in warn[0]
-    # CSV: the dynamic factor blank, spectra finite
+    # CSV: the dynamic factor blank, mesh orders and spectra finite
     rows = (out / "summary.csv").read_text().splitlines()
     head = rows[0].split(",")
     i = head.index("dynamic_factor_1")
     assert [r.split(",")[i] for r in rows[1:]] == ["", ""]
-    spec = np.genfromtxt(out / "spectra.csv", delimiter=",", skip_header=2, usecols=(2, 3, 4))
-    assert spec.size and np.all(np.isfinite(spec))
+    orders = np.genfromtxt(out / "mesh_orders.csv", delimiter=",", skip_header=1, usecols=(5, 6, 7))
+    assert orders.size and np.all(np.isfinite(orders))
+    from emacorr.cli._sim_outputs import load_spectra
+
+    spec = load_spectra(out / "spectra.npz")["spectra"]
+    assert len(spec) == 2 and all(np.all(np.isfinite(a)) for _, a in spec)
 
 
 def test_reversed_torque_is_refused_with_the_reason(tmp_path):

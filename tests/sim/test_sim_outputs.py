@@ -104,15 +104,17 @@ def _synthetic_rig(tmp_path):
 
 
 def test_cli_output_files_hold_the_json_numbers_and_the_waterfall_its_order_lines(tmp_path, capsys):
-    """Synthetic truth (the run's own JSON, and the definitions): spectra.csv at the mesh frequency
-    holds the JSON mesh amplitude, its RMS column is 0-pk / sqrt(2) (0 Hz: the mean itself), the
-    frequency grid is rpm/60/revolutions; summary.csv repeats the JSON amplitudes and dynamic factor;
+    """Synthetic truth (the run's own JSON, and the definitions): mesh_orders.csv at harmonic 1 holds
+    the JSON mesh amplitude at f = 28 x rpm / 60 and its level 20 log10(a / 1e-6) dB; spectra.npz
+    holds the full spectra on the grid rpm/60/revolutions, equal to the mesh line within the float16
+    dB resolution (0.07 dB = 0.8 %); summary.csv repeats the JSON amplitudes and dynamic factor;
     the waterfall's dashed lines are f = k x 28 x rpm / 60 (k = 1..3)."""
     import json
 
     import pandas as pd
 
     from emacorr.cli import main
+    from emacorr.cli._sim_outputs import load_spectra
     from emacorr.report.sim_plots import plot_waterfall
 
     out = tmp_path / "out"
@@ -121,16 +123,23 @@ def test_cli_output_files_hold_the_json_numbers_and_the_waterfall_its_order_line
     cap = capsys.readouterr()
     assert rc == 0, cap.err
     obj = json.loads(cap.out)
-    sp = pd.read_csv(out / "spectra.csv", comment="#")
+    assert not (out / "spectra.csv").exists()
+    mo = pd.read_csv(out / "mesh_orders.csv")
+    sp = load_spectra(out / "spectra.npz")
+    assert sp["sensors"] == obj["sensors"]
+    top = sp["sensors"].index("acc_top")
     for b, rpm in enumerate(obj["speeds_rpm"]):
-        rows = sp[(sp.speed_rpm == rpm) & (sp.sensor == "acc_top")]
-        np.testing.assert_allclose(np.diff(rows.frequency_hz), rpm / 60 / 2, rtol=1e-9)
-        line = rows[np.isclose(rows.frequency_hz, obj["mesh_frequency_hz"][b])]
-        assert len(line) == 1
-        assert line.amplitude_0pk_m_s2.iloc[0] == pytest.approx(obj["mesh_amplitude"]["acc_top"][b], rel=1e-8)
-        ac = rows[rows.frequency_hz > 0]
-        np.testing.assert_allclose(ac.rms_m_s2, ac.amplitude_0pk_m_s2 / np.sqrt(2), rtol=1e-8)
-        assert rows.rms_m_s2.iloc[0] == pytest.approx(rows.amplitude_0pk_m_s2.iloc[0], rel=1e-9)
+        row = mo[(mo.speed_rpm == rpm) & (mo.sensor == "acc_top") & (mo.harmonic == 1)]
+        assert len(row) == 1 and row.order.iloc[0] == 28
+        assert row.frequency_hz.iloc[0] == pytest.approx(obj["mesh_frequency_hz"][b], rel=1e-8)
+        a = obj["mesh_amplitude"]["acc_top"][b]
+        assert row.amplitude_0pk_m_s2.iloc[0] == pytest.approx(a, rel=1e-8)
+        assert row.level_db_re_1um_s2.iloc[0] == pytest.approx(20 * np.log10(a / 1e-6), abs=1e-4)
+        f, amp = sp["spectra"][b]
+        np.testing.assert_allclose(np.diff(f), rpm / 60 / 2, rtol=1e-9)
+        k = int(np.argmin(abs(f - obj["mesh_frequency_hz"][b])))
+        assert f[k] == pytest.approx(obj["mesh_frequency_hz"][b], rel=1e-9)
+        assert amp[top, k] == pytest.approx(a, rel=8e-3)
     summ = pd.read_csv(out / "summary.csv")
     np.testing.assert_allclose(summ.speed_rpm, obj["speeds_rpm"])
     for s in obj["sensors"]:

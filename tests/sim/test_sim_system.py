@@ -175,7 +175,8 @@ def test_cli_simulate_json_and_outputs(tmp_path):
     assert all(len(v) == 2 and min(v) > 0 for v in obj["mesh_amplitude"].values())
     assert obj["gear"]["contact_ratio"] == pytest.approx(1.638, abs=0.005)
     assert 1.0e8 <= obj["gear"]["mean_mesh_stiffness_n_per_m"] <= 1.3e8
-    for name in ("spectra.csv", "summary.csv", "orbits.png", "dynamic_factor.png", "waterfall_acc_top.png"):
+    for name in ("spectra.npz", "mesh_orders.csv", "summary.csv", "orbits.png", "dynamic_factor.png",
+                 "waterfall_acc_top.png", "mesh_orders.png"):
         assert (out / name).stat().st_size > 0
     bad = subprocess.run([sys.executable, "-m", "emacorr", "simulate", "--config", str(p), "--speeds", "0,1000"],
                          capture_output=True, text=True, cwd=ROOT, timeout=120)

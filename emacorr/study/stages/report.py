@@ -114,8 +114,8 @@ def _glance(entries):
             k = max(range(len(a)), key=a.__getitem__)
             best.append(f"{name} {a[k]:.3g} m/s² at {m['speeds_rpm'][k]:g} rpm")
         facts.append(("largest mesh-frequency response", "; ".join(best)))
-        figs += figures_of(entries["simulate"], ["mesh_amplitude.png"],
-                           captions={"mesh_amplitude.png": "Mesh-frequency amplitude against speed"},
+        figs += figures_of(entries["simulate"], ["mesh_orders.png"],
+                           captions={"mesh_orders.png": "Mesh-order amplitude against speed, per sensor"},
                            group="mesh_amplitude")
     t2 = pd.read_csv(entries["correlate"].path("table2.csv"))
     return Section("glance", "Results at a glance", facts=tuple(facts),

@@ -3,15 +3,17 @@
 Library calls as ``emacorr simulate --casing-modes``: :func:`emacorr.sim.config.load_rig` /
 ``build_rig`` (the casing from the ``select`` entry's modes on the study's own housing),
 :func:`emacorr.sim.model.assemble` / ``reduce``, :func:`emacorr.sim.sweep.sweep`; the outputs of
-``emacorr simulate --out`` (``summary.csv``, ``spectra.csv``, ``waterfall_<sensor>.png``,
-``orbits.png``, ``dynamic_factor.png``) plus ``mesh_amplitude.png`` and ``simulation.npz``.
+``emacorr simulate --out`` (``summary.csv``, ``mesh_orders.csv``, ``spectra.npz``, the
+speed-frequency maps ``waterfall_<sensor>.png``, ``mesh_orders.png``, ``orbits.png``,
+``dynamic_factor.png``; :mod:`emacorr.cli._sim_outputs`) plus ``simulation.npz``.  At zero
+load torque the dynamic factor is undefined: null in the summary, "-" in the report.
 """
 
 from __future__ import annotations
 
 from ..schema import Option, StudyError
 from ..stage import Stage
-from ._common import figures_of, save_png, study_error
+from ._common import figures_of, study_error
 
 SIMULATE = (
     Option("rig", "path", None, "", "simulator TOML (default: the bundled NASA rig, emacorr/data/rig_nasa.toml)"),
@@ -75,7 +77,6 @@ def run(ctx) -> dict:
     import numpy as np
 
     from ...cli._simulate import _write_outputs, sweep_summary
-    from ...report.sim_plots import plot_mesh_amplitude
     from ...sim.config import build_rig
     from ...sim.model import assemble, reduce
     from ...sim.sweep import sweep
@@ -96,8 +97,6 @@ def run(ctx) -> dict:
     res = sweep(msys, speeds, opts, workers=workers, dask_address=o["dask"])
     _write_outputs(ctx.out, res, msys)
     amp = res.mesh_amplitude(1)
-    save_png(plot_mesh_amplitude(res.speeds_rpm, amp, list(res.sensor_names),
-                                 title="casing acceleration at the mesh frequency"), ctx.out / "mesh_amplitude.png")
     save_arrays(ctx.out / "simulation.npz", {"speeds_rpm": res.speeds_rpm, "mesh_amplitude": amp,
                                              "sensors": np.array(res.sensor_names),
                                              "dynamic_factor": res.dynamic_factor(),
@@ -118,7 +117,7 @@ def report(entry, study, entries) -> list:
     df = pd.DataFrame({"Speed (rpm)": rpm, "Mesh (Hz)": np.asarray(s["mesh_frequency_hz"])})
     for name in s["sensors"]:
         df[f"{name} (m/s² 0-pk)"] = [f"{x:.4g}" for x in s["mesh_amplitude"][name]]
-    df["Dynamic factor"] = [f"{x:.3f}" for x in s["dynamic_factor"]]
+    df["Dynamic factor"] = ["-" if x is None else f"{x:.3f}" for x in s["dynamic_factor"]]  # None: zero load
     peaks = []
     for name in s["sensors"]:
         a = np.asarray(s["mesh_amplitude"][name])
@@ -130,11 +129,13 @@ def report(entry, study, entries) -> list:
              ("gear", f"contact ratio {s['gear']['contact_ratio']:.3f}, mean mesh stiffness "
                       f"{s['gear']['mean_mesh_stiffness_n_per_m']:.4g} N/m"),
              ("largest mesh-frequency response", "; ".join(peaks))]
-    caps = {"mesh_amplitude.png": "Mesh-frequency amplitude against speed, per sensor",
-            "dynamic_factor.png": "Dynamic factor and dynamic transmission error", "orbits.png": "Gear-centre orbits"}
-    figs = figures_of(entry, ["mesh_amplitude.png"], captions=caps, group="mesh_amplitude")
+    caps = {"mesh_orders.png": "Casing acceleration at 1, 2 and 3 x the mesh frequency against speed, per sensor",
+            "dynamic_factor.png": "Dynamic factor and dynamic transmission error",
+            "orbits.png": "Gear-centre orbits (µm), one revolution per speed"}
+    figs = figures_of(entry, ["mesh_orders.png"], captions=caps, group="mesh_amplitude")
     falls = sorted(n for n in entry.files() if n.startswith("waterfall_") and n.endswith(".png"))
-    figs += figures_of(entry, falls, captions={n: f"Waterfall, {n[10:-4]} (mesh orders marked)" for n in falls},
+    figs += figures_of(entry, falls, captions={n: f"Speed against frequency, {n[10:-4]}: level in dB re 1 µm/s², "
+                                               f"mesh orders dashed, casing modes dotted" for n in falls},
                        group="waterfall")
     figs += figures_of(entry, ["dynamic_factor.png"], captions=caps, group="dynamic_factor")
     figs += figures_of(entry, ["orbits.png"], captions=caps, group="orbits")
