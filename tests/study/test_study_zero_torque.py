@@ -32,7 +32,8 @@ def test_zero_torque_simulate_and_report(clean_run, tmp_path):
     assert "Dynamic factor" in html
     assert "Casing acceleration at 1, 2 and 3 x the mesh frequency against speed" in html  # the mesh-order plot
     assert "Speed against frequency, acc_top" in html  # the colour map
-    rows = (work / "out" / "cache").glob("simulate-*/summary.csv")
-    summary = next(rows).read_text().splitlines()
+    # the copied cache also holds the loaded run's simulate entry: take the one just made
+    newest = max((work / "out" / "cache").glob("simulate-*/summary.csv"), key=lambda p: p.stat().st_mtime_ns)
+    summary = newest.read_text().splitlines()
     i = summary[0].split(",").index("dynamic_factor_1")
     assert [row.split(",")[i] for row in summary[1:]] == ["", ""]
