@@ -68,3 +68,36 @@ def test_mesh_order_lines_are_the_as_built_simulation(tracked):
         assert np.all(np.abs(got - truth) <= 3e-3 * top), k
         big = truth > 0.1 * top
         np.testing.assert_allclose(got[big], truth[big], rtol=1e-2)
+
+
+def test_docs_quote_the_generated_comparison(tracked):
+    """docs/operating.md quotes docs/data/operating/comparison.md (made by docs/make_operating_comparison.py)
+    line for line, and that file's measured column is what the bundled file gives now (rtol 1e-4: the table
+    prints 4 digits, the CSV 8)."""
+    import csv
+
+    gen = ROOT / "docs" / "data" / "operating"
+    md = (gen / "comparison.md").read_text().splitlines()
+    doc = (ROOT / "docs" / "operating.md").read_text().splitlines()
+    quoted = [ln for ln in doc if ln.startswith(("- acc_", "| acc_"))]
+    assert len(quoted) >= 8
+    for ln in quoted:
+        assert ln in md, ln
+    import re
+
+    readme = (ROOT / "README.md").read_text()
+    phrases = re.findall(r"at \d+ rpm predicted [\d.]+ % (?:above|below) measured", readme)
+    assert len(phrases) >= 2
+    text = "\n".join(md)
+    for ph in phrases[1:]:  # the first is the paper's own example ("3 % above")
+        assert ph in text, ph
+    assert "acc_top order 28: measured peak 4000 rpm" in text and "predicted peak 1500 rpm" in text
+    _, tr = tracked
+    rows = list(csv.DictReader(ln for ln in (gen / "comparison.csv").read_text().splitlines() if not ln.startswith("#")))
+    assert len(rows) == 3 * 3 * 12
+    for r in rows:
+        o = ("28", "56", "84").index(r["order"])
+        i = int(np.argmin(np.abs(tr.speeds_rpm - float(r["speed_rpm"]))))
+        s = SENSORS.index(r["sensor"])
+        assert float(r["measured_0pk"]) == pytest.approx(tr.amplitude_0pk[o, i, s], rel=1e-4)
+        assert float(r["ratio"]) == pytest.approx(float(r["predicted_0pk"]) / float(r["measured_0pk"]), rel=1e-6)
