@@ -104,14 +104,15 @@ def _objective(r: np.ndarray, x: np.ndarray, x0: np.ndarray, sp: np.ndarray) -> 
     return float(r @ r + np.sum(((x - x0) / sp) ** 2))
 
 
-def _jacobian(model, modes: ModeSet, resp: Responses, params, scale, w: ResponseWeights, shape_method: str):
+def _jacobian(model, modes: ModeSet, resp: Responses, params, scale, w: ResponseWeights, shape_method: str,
+              cache: dict):
     f = model.free
     K, M = model.reduced()
     lam = (TWO_PI * np.asarray(modes.frequency_hz)) ** 2
     phi = np.asarray(modes.shapes)
     dKs, dMs = [], []
     for p in params:
-        dK, dM = matrix_derivatives(model, p)
+        dK, dM = matrix_derivatives(model, p, cache=cache)
         dKs.append(dK[f][:, f].tocsr())
         dMs.append(dM[f][:, f].tocsr())
     dlam = np.array([eigenvalue_derivatives(lam, phi, a, b) for a, b in zip(dKs, dMs)])  # (npar, nmodes)
@@ -176,6 +177,7 @@ def _update(cfg, params, test, *, test_geometry, fe_max_hz, min_mac, weights, pr
     if shape_method == "expansion" and cfg.mounting == "free":
         shape_method = "nelson"
     notes: list[str] = []
+    cache: dict = {}  # element-matrix splits of the thickness groups: same mesh all run
 
     def solve(x):
         c = apply(cfg, params, x * scale)
@@ -201,7 +203,7 @@ def _update(cfg, params, test, *, test_geometry, fe_max_hz, min_mac, weights, pr
     history = []
     mu = 0.0
     converged, stop = False, "max_iterations"
-    J, _ = _jacobian(model, modes, resp, params, scale, w, shape_method)
+    J, _ = _jacobian(model, modes, resp, params, scale, w, shape_method, cache)
     col = np.linalg.norm(J, axis=0)
     dead = [keys[k] for k in range(len(params)) if not col[k] > 1e-8 * max(col.max(), 1e-300)]
     if dead:
@@ -244,7 +246,7 @@ def _update(cfg, params, test, *, test_geometry, fe_max_hz, min_mac, weights, pr
         history.append({"iteration": it, "objective": _objective(rr, x, x0, sp), "fe_solves": fe_solves, "mu": mu,
                         "pairs": len(resp), "max_abs_diff_pct": float(np.max(np.abs(resp.freq_error)) * 100),
                         "mean_mac": float(np.mean(resp.mac)), "values": (x * scale).tolist()})
-        J, _ = _jacobian(model, modes, resp, params, scale, w, shape_method)
+        J, _ = _jacobian(model, modes, resp, params, scale, w, shape_method, cache)
         if step < xtol:
             converged, stop = True, "step"
             break

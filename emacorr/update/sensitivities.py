@@ -56,20 +56,44 @@ def _n_mesh(model: FEModel) -> int:
     return model.n_nodes - len(model.boundary.ground_node_ids)
 
 
-def _shell_diff(model: FEModel, p: Parameter):
+def _shell_group(model: FEModel, p: Parameter):
     blk = _block(model, "quad4")
-    codes = WALL_CODES[p.target.field]
-    sel = np.isin(np.asarray(blk.properties), codes)
+    sel = np.isin(np.asarray(blk.properties), WALL_CODES[p.target.field])
     g = model.geometry
     conn = g.node_index(np.asarray(blk.connectivity)[sel].ravel()).reshape(-1, 4)
-    t = np.asarray(model.shell_thickness_m)[sel]
+    return conn, np.asarray(model.shell_thickness_m)[sel]
+
+
+def _shell_KM(model: FEModel, conn, t):
     E, nu, rho = model.material
+    k, m = shell_matrices(np.array(model.geometry.xyz_m), conn, t, youngs_modulus_pa=E, poisson_ratio=nu,
+                          density_kg_m3=rho)
+    return to_csr([k], model.n_dof), to_csr([m], model.n_dof)
+
+
+def _shell_diff(model: FEModel, p: Parameter, cache: dict | None = None):
+    """dK/dt, dM/dt of the wall group.  With a ``cache`` (one update run: same mesh, same E, nu, rho),
+    the group's matrices are split once into their t and t^3 parts (membrane, transverse shear,
+    drilling and translational mass ~ t; bending and rotary inertia ~ t^3: Quad4 with an isotropic
+    plate property), so later derivatives cost no element loop: dK/dt = A + 3 B t^2."""
+    conn, t = _shell_group(model, p)
+    t0 = float(t[0]) if len(t) else p.scale
+    key = ("shell", p.key, model.material)
+    if cache is not None and key in cache:
+        (AK, BK), (AM, BM) = cache[key]
+        return _sym(AK + 3 * t0**2 * BK), _sym(AM + 3 * t0**2 * BM)
+    if cache is not None:
+        K1, M1 = _shell_KM(model, conn, t)
+        K2, M2 = _shell_KM(model, conn, 2.0 * t)
+        # K(t) = A t + B t^3 at t0 and 2 t0
+        BK, BM = (K2 / 2.0 - K1) / (3.0 * t0**3), (M2 / 2.0 - M1) / (3.0 * t0**3)
+        AK, AM = K1 / t0 - BK * t0**2, M1 / t0 - BM * t0**2
+        cache[key] = ((AK, BK), (AM, BM))
+        return _sym(AK + 3 * t0**2 * BK), _sym(AM + 3 * t0**2 * BM)
     h = REL_STEP * p.scale
-    out = []
-    for sgn in (1.0, -1.0):
-        k, m = shell_matrices(np.array(g.xyz_m), conn, t + sgn * h, youngs_modulus_pa=E, poisson_ratio=nu, density_kg_m3=rho)
-        out.append((to_csr([k], model.n_dof), to_csr([m], model.n_dof)))
-    return _sym((out[0][0] - out[1][0]) / (2 * h)), _sym((out[0][1] - out[1][1]) / (2 * h))
+    Kp, Mp = _shell_KM(model, conn, t + h)
+    Km, Mm = _shell_KM(model, conn, t - h)
+    return _sym((Kp - Km) / (2 * h)), _sym((Mp - Mm) / (2 * h))
 
 
 def _springs_K(model: FEModel, unit_component: int | None):
@@ -139,8 +163,11 @@ def _assembly_diff(model: FEModel, p: Parameter):
     return _sym((cp.K - cm.K) / (2 * h)), _sym((cp.M - cm.M) / (2 * h))
 
 
-def matrix_derivatives(model: FEModel, p: Parameter) -> tuple[sp.csr_matrix, sp.csr_matrix]:
-    """(dK/dp, dM/dp) on all DOFs of ``model`` (built from ``model.config``), in SI per unit of ``p``."""
+def matrix_derivatives(model: FEModel, p: Parameter, *, cache: dict | None = None) -> tuple[sp.csr_matrix, sp.csr_matrix]:
+    """(dK/dp, dM/dp) on all DOFs of ``model`` (built from ``model.config``), in SI per unit of ``p``.
+
+    ``cache``: a dict kept over one updating run on one mesh (see :func:`_shell_diff`); None
+    differentiates the element matrices afresh (central difference)."""
     if model.config is None:
         raise ParameterError("matrix_derivatives: the model was not built from a HousingConfig")
     n = model.n_dof
@@ -148,7 +175,7 @@ def matrix_derivatives(model: FEModel, p: Parameter) -> tuple[sp.csr_matrix, sp.
     kind, t = p.kind, p.target
     g = model.geometry
     if kind == "shell_thickness":
-        return _shell_diff(model, p)
+        return _shell_diff(model, p, cache)
     if kind == "youngs_modulus":
         K = model.K
         if model.springs:

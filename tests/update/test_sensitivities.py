@@ -126,3 +126,21 @@ def test_modal_expansion_is_close_to_nelson(cfg, base):
     exp = shape_derivatives(K, M, lam, phi, idx, [dK], [dM], dlam, method="expansion")[0]
     err = np.linalg.norm(exp - nel, axis=0) / np.linalg.norm(nel, axis=0)
     assert err.max() < 0.05, err
+
+
+@pytest.mark.parametrize("key", ["thickness.top_m", "bores.boss_thickness_m"])
+def test_thickness_split_into_t_and_t3_parts_is_exact(cfg, base, key):
+    """The estimator caches each wall group's element matrices as A t + B t^3 (membrane, shear,
+    drilling, translational mass ~ t; bending, rotary inertia ~ t^3).  Exact if the Quad4 matrices
+    are that polynomial: the derivative from the split made at t0 must equal the element-matrix
+    central difference at another thickness (1.15 t0)."""
+    model, _ = base
+    p = make_parameter(cfg, key)
+    cache: dict = {}
+    matrix_derivatives(model, p, cache=cache)  # split at t0
+    other = build_housing(apply(cfg, [p], [1.15 * p.start]))
+    p2 = make_parameter(other.config, key)
+    dK_c, dM_c = matrix_derivatives(other, p2, cache=cache)
+    dK, dM = matrix_derivatives(other, p2)
+    assert abs(dK_c - dK).max() <= 1e-7 * abs(dK).max()
+    assert abs(dM_c - dM).max() <= 1e-7 * abs(dM).max()
