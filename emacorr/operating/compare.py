@@ -52,10 +52,13 @@ def match_sensors(measured: OrderTrack, predicted: OrderTrack, *, measured_name:
     if not pairs:
         ml = md.labels() if md is not None else ["no DOFs"]
         pl = pd.labels() if pd is not None else ["no DOFs"]
+        same = sorted({c.lower() for c in measured.channels} & {c.lower() for c in predicted.channels})
+        hint = (f"; the names {same} agree but the DOF labels do not: are the measured labels node numbers of "
+                "another FE mesh?") if same and md is not None and pd is not None else ""
         raise DimensionError(
             f"{measured_name}: no channel matches a predicted sensor of {predicted_name} (by DOF label node:direction, "
             f"or by name): measured channels {list(measured.channels)} ({', '.join(ml)}), predicted sensors "
-            f"{list(predicted.channels)} ({', '.join(pl)})")
+            f"{list(predicted.channels)} ({', '.join(pl)}){hint}")
     return sorted(pairs, key=lambda p: p[1])
 
 

@@ -31,7 +31,8 @@ def test_make_demo_runs_the_bundled_study():
 
 def test_bundled_study_file_is_valid_and_runs_every_stage():
     study = load_study(STUDY)  # reads the FRF file to check the band, loads the rig and housing
-    assert [s.name for s in plan(study)] == ["frf", "fit", "fe", "correlate", "select", "simulate", "report"]
+    assert [s.name for s in plan(study)] == ["frf", "fit", "fe", "correlate", "select", "simulate", "operating",
+                                           "report"]
     rpm = study.options["simulate"]["speeds_rpm"]
     # the paper's two resonances are in the sweep (FACTS.md: mesh near 658 Hz and 2536 Hz)
     assert 1500.0 in rpm and 5500.0 in rpm and max(rpm) == 6000.0

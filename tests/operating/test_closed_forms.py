@@ -99,3 +99,20 @@ def test_pulse_times_sub_sample():
     p = pulse_times(ts.data[2], FS)
     true = (2 * np.pi * np.arange(len(p)) + 1.0) / (2 * np.pi * 25.0)
     np.testing.assert_allclose(p, true, atol=0.01 / FS)
+
+
+def test_waterfall_rows_are_the_records_spectra():
+    """Two constant-speed records (1000 and 2000 rpm): one row per speed on one frequency axis, the order-28
+    line of each row within 0.5 % of its amplitude (flat-top), RMS = 0-pk / sqrt(2)."""
+    from emacorr.operating import OperatingRun, waterfall
+
+    recs = []
+    for rpm, a in ((2000.0, 1.5), (1000.0, 0.8)):
+        ts, _ = constant_speed(rpm, 1.0, {28: (a, a / 2, 0.0)}, {}, noise=0.001)
+        recs.append(OperatingRecord(ts, rpm, "option", f"{rpm:g}.csv"))
+    wf = waterfall(OperatingRun.of(recs), segment_s=0.5)
+    assert list(wf.speeds_rpm) == [1000.0, 2000.0] and wf.amplitude_0pk.shape[:2] == (2, 2)
+    for i, (rpm, a) in enumerate(((1000.0, 0.8), (2000.0, 1.5))):
+        k = int(np.argmin(np.abs(wf.frequency_hz - 28 * rpm / 60)))
+        assert wf.amplitude_0pk[i, 0, k - 2:k + 3].max() == pytest.approx(a, rel=5e-3)
+        assert wf.rms[i, 1, k - 2:k + 3].max() == pytest.approx(a / 2 / np.sqrt(2), rel=5e-3)

@@ -117,3 +117,32 @@ def test_mismatched_sensors_and_missing_prediction(simdir, capsys, tmp_path):
     rc = main(["compare", "--measured", str(p), "--predicted", str(tmp_path)])
     err = capsys.readouterr().err
     assert rc == 2 and f"--predicted {tmp_path}: holds no time_histories.h5" in err and "--time-histories" in err
+
+
+def test_study_operating_stage(simdir, tmp_path):
+    """The study's [operating] stage on the simulate entry's records: the same comparison as the CLI
+    (ratio 1 in the round trip), its report section, and a section without 'measured' refused by key."""
+    from emacorr.study.config import Study
+    from emacorr.study.schema import StudyError, check_section
+    from emacorr.study.stage import Entry, StageContext
+    from emacorr.study.stages import operating
+
+    raw = {"operating": {"measured": str(simdir / TIME_FILE), "orders": [28, 56]}}
+    p = tmp_path / "s.toml"
+    p.write_text("")
+    opts = {"operating": check_section(p, "operating", raw["operating"], operating.OPERATING, tmp_path)}
+    study = Study(p, opts, raw)
+    assert operating.applies(study) and not operating.applies(Study(p, opts, {}))
+    out = tmp_path / "entry"
+    out.mkdir()
+    summary = operating.run(StageContext(study, out, {"simulate": Entry("simulate", "k", simdir, {})}))
+    assert summary["speeds_rpm"] == SPEEDS and set(summary["sensors"]["x"]) == {"28", "56"}
+    np.testing.assert_allclose(summary["sensors"]["z"]["56"]["ratio"], 1.0, atol=1e-3)
+    files = sorted(x.name for x in out.iterdir())
+    entry = Entry("operating", "k", out, {"summary": summary, "files": files})
+    (sec,) = operating.report(entry, study, {})
+    assert sec.id == "operating" and len(sec.tables[0].frame) == 3 * 2 and sec.figures
+    bad = Study(p, {"operating": check_section(p, "operating", {"tacho": "t"}, operating.OPERATING, tmp_path)},
+                {"operating": {"tacho": "t"}})
+    with pytest.raises(StudyError, match=r"s\.toml: operating\.measured: expected the measured run file"):
+        operating.check(bad)

@@ -17,7 +17,7 @@ from ..stage import Stage
 __all__ = ["REGISTRY", "all_stages", "stage"]
 
 #: module names inside emacorr.study.stages, in run order (the report comes last)
-REGISTRY: tuple[str, ...] = ("frf", "fit", "fe", "correlate", "select", "simulate", "report")
+REGISTRY: tuple[str, ...] = ("frf", "fit", "fe", "correlate", "select", "simulate", "operating", "report")
 
 
 @cache

@@ -11,7 +11,7 @@ from ..schema import Option
 from ..stage import Stage
 
 PICTURES = ("geometry", "frf", "coherence", "stabilization", "reconstruction", "fe_mesh", "mac", "frequencies",
-            "shapes", "mesh_amplitude", "waterfall", "dynamic_factor", "orbits")
+            "shapes", "mesh_amplitude", "waterfall", "dynamic_factor", "orbits", "operating")
 
 REPORT = (
     Option("title", "str", "Gearbox housing study", "", "title of report.html"),

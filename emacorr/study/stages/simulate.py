@@ -4,7 +4,8 @@ Library calls as ``emacorr simulate --casing-modes``: :func:`emacorr.sim.config.
 ``build_rig`` (the casing from the ``select`` entry's modes on the study's own housing),
 :func:`emacorr.sim.model.assemble` / ``reduce``, :func:`emacorr.sim.sweep.sweep`; the outputs of
 ``emacorr simulate --out`` (``summary.csv``, ``spectra.csv``, ``waterfall_<sensor>.png``,
-``orbits.png``, ``dynamic_factor.png``) plus ``mesh_amplitude.png`` and ``simulation.npz``.
+``orbits.png``, ``dynamic_factor.png``) plus ``mesh_amplitude.png``, ``simulation.npz`` and
+``time_histories.h5`` (the records, as ``--time-histories``: what the ``operating`` stage compares).
 """
 
 from __future__ import annotations
@@ -95,6 +96,9 @@ def run(ctx) -> dict:
         msys = reduce(assemble(cfg), spec.rotor_mode_cutoff_hz)
     res = sweep(msys, speeds, opts, workers=workers, dask_address=o["dask"])
     _write_outputs(ctx.out, res, msys)
+    from ...operating.predicted import TIME_FILE, write_sweep_time
+
+    write_sweep_time(ctx.out / TIME_FILE, res, cfg.casing.sensor_dofs)  # the predicted side of [operating]
     amp = res.mesh_amplitude(1)
     save_png(plot_mesh_amplitude(res.speeds_rpm, amp, list(res.sensor_names),
                                  title="casing acceleration at the mesh frequency"), ctx.out / "mesh_amplitude.png")
