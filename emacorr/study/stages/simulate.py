@@ -5,7 +5,8 @@ Library calls as ``emacorr simulate --casing-modes``: :func:`emacorr.sim.config.
 :func:`emacorr.sim.model.assemble` / ``reduce``, :func:`emacorr.sim.sweep.sweep`; the outputs of
 ``emacorr simulate --out`` (``summary.csv``, ``mesh_orders.csv``, ``spectra.npz``, the
 speed-frequency maps ``waterfall_<sensor>.png``, ``mesh_orders.png``, ``orbits.png``,
-``dynamic_factor.png``; :mod:`emacorr.cli._sim_outputs`) plus ``simulation.npz``.  At zero
+``dynamic_factor.png``; :mod:`emacorr.cli._sim_outputs`) plus ``simulation.npz`` and
+``time_histories.h5`` (the records, as ``--time-histories``: what the ``operating`` stage compares).  At zero
 load torque the dynamic factor is undefined: null in the summary, "-" in the report.
 """
 
@@ -96,6 +97,9 @@ def run(ctx) -> dict:
         msys = reduce(assemble(cfg), spec.rotor_mode_cutoff_hz)
     res = sweep(msys, speeds, opts, workers=workers, dask_address=o["dask"])
     _write_outputs(ctx.out, res, msys)
+    from ...operating.predicted import TIME_FILE, write_sweep_time
+
+    write_sweep_time(ctx.out / TIME_FILE, res, cfg.casing.sensor_dofs)  # the predicted side of [operating]
     amp = res.mesh_amplitude(1)
     save_arrays(ctx.out / "simulation.npz", {"speeds_rpm": res.speeds_rpm, "mesh_amplitude": amp,
                                              "sensors": np.array(res.sensor_names),
