@@ -93,6 +93,8 @@ def _config_source(args):
 
 
 def _tables(res):
+    """(Table 2 before/after, parameter table with numbers, parameter table as display strings)."""
+    import numpy as np
     import pandas as pd
 
     from ..correlate import table2
@@ -102,15 +104,29 @@ def _tables(res):
         return df[df["Test mode"].isin((r.test_index + 1).tolist())]
 
     b, a = t2(res.before), t2(res.after)
-    tbl = b.merge(a.drop(columns=["Experimental (Hz)"]), on="Test mode", how="outer", suffixes=(" before", " after"))
-    params = pd.DataFrame({
-        "Parameter": [p.key for p in res.parameters],
-        "Before": res.start,
-        "After": res.values,
-        "Change (%)": (res.values / res.start - 1.0) * 100.0 if all(res.start != 0) else res.values * float("nan"),
-        "Posterior std": res.std,
-    })
-    return tbl, params
+    tbl = b.merge(a.drop(columns=[a.columns[1]]), on="Test mode", how="outer", suffixes=(" before", " after"))
+    for c in tbl.columns:
+        if c.startswith("FE mode"):
+            tbl[c] = tbl[c].astype("Int64")
+    start = np.asarray(res.start, float)
+    change = np.full(len(start), np.nan)
+    nz = start != 0
+    change[nz] = (np.asarray(res.values)[nz] / start[nz] - 1.0) * 100.0
+    params = pd.DataFrame({"Parameter": [p.key for p in res.parameters], "Before": start, "After": res.values,
+                           "Change (%)": change, "Posterior std": res.std})
+    return tbl, params, shown_parameters(params)
+
+
+def shown_parameters(params):
+    """The parameter table as display strings (5 significant digits; the CSV keeps full precision)."""
+    import numpy as np
+    import pandas as pd
+
+    return pd.DataFrame({"Parameter": params["Parameter"],
+                         "Before": [f"{x:.5g}" for x in params["Before"]],
+                         "After": [f"{x:.5g}" for x in params["After"]],
+                         "Change (%)": ["" if not np.isfinite(x) else f"{x:+.2f}" for x in params["Change (%)"]],
+                         "Posterior std": [f"{x:.3g}" for x in params["Posterior std"]]})
 
 
 def run(args) -> int:
@@ -142,16 +158,18 @@ def run(args) -> int:
         t_ids, f_ids = parse_node_pairs(args.align_nodes)
         fgeom = build_housing(cfg).geometry  # the mesh does not change while updating
         opts["alignment"] = rigid_fit(tgeom.coordinates_of(t_ids), fgeom.coordinates_of(f_ids))
+    if getattr(args, "complex_shapes", False):
+        opts["shapes"] = "complex"  # as emacorr correlate --complex-shapes (default: real approximation)
     band = max(args.fe_max_hz, 1.3 * float(max(test.frequency_hz)))
     w = ResponseWeights(freq_std=args.freq_std_pct / 100.0, mac_std=args.mac_std, use_mac=not args.no_mac)
     res = update(cfg, params, test, test_geometry=tgeom, fe_max_hz=band, min_mac=args.min_mac, weights=w,
                  prior_std=args.prior_std_pct / 100.0, max_iterations=args.max_iterations, **opts)
     files = []
-    tbl, ptbl = _tables(res)
+    tbl, ptbl, pshown = _tables(res)
     if out is not None:
         from .._atomic import atomic_write_text
         from ..report.correlation_plots import plot_update_differences, save_figure
-        from ..report.tables import write_tables
+        from ..report.tables import to_csv, write_tables
 
         toml = updated_toml(text, cfg, list(res.parameters), res.values, res.std, source=str(src))
         header = (f"# Housing updated by `emacorr update` against {args.test} ({res.iterations} iterations, "
@@ -162,7 +180,10 @@ def run(args) -> int:
         stem = out.with_suffix("")
         files += write_tables(tbl, out.parent, f"{stem.name}_table2",
                               title="Natural frequencies: test against FE, before and after updating").values()
-        files += write_tables(ptbl, out.parent, f"{stem.name}_parameters", title="Updated parameters").values()
+        files += write_tables(pshown, out.parent, f"{stem.name}_parameters", title="Updated parameters",
+                              formats=("md", "tex", "html")).values()
+        atomic_write_text(out.parent / f"{stem.name}_parameters.csv", to_csv(ptbl))  # full precision
+        files.append(out.parent / f"{stem.name}_parameters.csv")
         ax = plot_update_differences([str(int(i)) for i in tbl["Test mode"]], tbl["Difference (%) before"],
                                      tbl["Difference (%) after"].fillna(0.0))
         files.append(save_figure(ax, out.parent / f"{stem.name}_frequencies.png"))
@@ -172,7 +193,7 @@ def run(args) -> int:
     else:
         from ..report.tables import to_markdown
 
-        print(to_markdown(ptbl), end="")
+        print(to_markdown(pshown), end="")
         print()
         print(to_markdown(tbl), end="")
         print(f"{res.iterations} iterations, {res.fe_solves} FE solves, {res.elapsed_s:.1f} s, "

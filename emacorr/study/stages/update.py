@@ -78,7 +78,7 @@ def run(ctx) -> dict:
     from ...cli._update import _tables
     from ...fe import build_housing, default_config_path, solve_band
     from ...report.correlation_plots import plot_update_differences
-    from ...report.tables import write_tables
+    from ...report.tables import to_csv, write_tables
     from ...update import ResponseWeights, update
     from ...update.configfile import updated_toml
     from ..store import load_arrays, load_modes, pack_geometry, pack_modes, save_arrays, unpack_geometry
@@ -118,9 +118,10 @@ def run(ctx) -> dict:
                         source=str(src), extra=None if h is None else {"mesh.element_size_m": float(h)})
     (ctx.out / "updated_housing.toml").write_text(f"# Housing updated by the study {study.path.name}, stage update\n"
                                                   + toml, encoding="utf-8")
-    tbl, ptbl = _tables(res)
+    tbl, ptbl, pshown = _tables(res)
     write_tables(tbl, ctx.out, "update_table2", title="Natural frequencies before and after updating")
-    write_tables(ptbl, ctx.out, "update_parameters", title="Updated parameters")
+    write_tables(pshown, ctx.out, "update_parameters", title="Updated parameters", formats=("md", "tex", "html"))
+    (ctx.out / "update_parameters.csv").write_text(to_csv(ptbl), encoding="utf-8")
     ax = plot_update_differences([str(int(i)) for i in tbl["Test mode"]], tbl["Difference (%) before"],
                                  tbl["Difference (%) after"].fillna(0.0))
     save_png(ax, ctx.out / "update_frequencies.png")
@@ -139,7 +140,9 @@ def report(entry, study, entries) -> list:
     facts = [("parameters", ", ".join(p["key"] for p in s["parameters"])),
              ("iterations / FE solves", f"{s['iterations']} / {s['fe_solves']}"),
              ("converged", f"{s['converged']} ({s['stop_reason']})")]
-    ptbl = pd.read_csv(entry.path("update_parameters.csv"))
+    from ...cli._update import shown_parameters
+
+    ptbl = shown_parameters(pd.read_csv(entry.path("update_parameters.csv")))
     t2 = pd.read_csv(entry.path("update_table2.csv"))
     figs = figures_of(entry, ["update_frequencies.png"],
                       captions={"update_frequencies.png": "Frequency differences before and after updating"},
