@@ -109,7 +109,8 @@ def to_csv(df: pd.DataFrame) -> str:
 
 def write_tables(df: pd.DataFrame, out_dir: str | Path, stem: str = "table2", *, title: str | None = None,
                  formats=TABLE_FORMATS) -> dict[str, Path]:
-    """Write ``<stem>.csv/.md/.tex/.html`` into ``out_dir`` (atomically); returns format -> path."""
+    """Write ``<stem>.csv/.md/.tex/.html`` into ``out_dir`` (created when missing; each file atomically);
+    returns format -> path."""
     out = Path(out_dir)
     makers = {
         "csv": lambda: to_csv(df),
@@ -120,6 +121,9 @@ def write_tables(df: pd.DataFrame, out_dir: str | Path, stem: str = "table2", *,
     bad = [f for f in formats if f not in makers]
     if bad:
         raise ParameterError(f"write_tables: unknown format(s) {bad}; expected some of {TABLE_FORMATS}")
+    if out.exists() and not out.is_dir():
+        raise ParameterError(f"write_tables: out_dir {out} is a file; expected a folder")
+    out.mkdir(parents=True, exist_ok=True)
     paths = {}
     for fmt in formats:
         p = out / f"{stem}.{fmt}"
