@@ -67,6 +67,19 @@ def test_tacho_runup_in_bins(tmp_path):
     assert len(set(np.round(s / 200))) == len(s) and run.records[0].speed_source == "tachometer"
 
 
+def test_coast_down_in_bins():
+    """A coast-down (1800 -> 600 rpm) cuts the same way; the run is sorted by speed; order 56 = 0.5 within 1 %."""
+    from emacorr.operating import record_from_tacho, split_speed_bins
+    from emacorr.operating.run import OperatingRun
+
+    ts, *_ = linear_runup(1800.0, 600.0, 4.0)
+    bins = split_speed_bins(record_from_tacho(ts, "tacho", 1, source="coast.h5"), bin_rpm=200.0)
+    assert np.all(np.diff([b.speed_rpm for b in bins]) < 0)  # in time order: falling
+    run = OperatingRun.of(bins)
+    assert np.all(np.diff(run.speeds_rpm) > 0) and run.records[0].source.startswith("coast.h5 [") and "rpm bin]" in run.records[0].source
+    np.testing.assert_allclose(order_track(run, [56]).of(56)[:, 0], 0.5, rtol=1e-2)
+
+
 def test_no_speed_information(tmp_path):
     a, _ = _sets()
     p = tmp_path / "nospeed.csv"

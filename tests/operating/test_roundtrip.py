@@ -146,3 +146,32 @@ def test_study_operating_stage(simdir, tmp_path):
                 {"operating": {"tacho": "t"}})
     with pytest.raises(StudyError, match=r"s\.toml: operating\.measured: expected the measured run file"):
         operating.check(bad)
+
+
+def test_simulate_time_histories_option(tmp_path, capsys):
+    """`emacorr simulate --out DIR --time-histories` writes DIR/time_histories.h5 (listed on stderr and in the
+    JSON), which read_predicted reads: the speed, whole revolutions, the sensors with their DOF labels, and the
+    prediction's mesh order on the file; the order-28 line is the JSON's mesh amplitude (same DFT line).
+    Without --out the option is refused naming it."""
+    from emacorr.sim.config import default_rig_path
+
+    text = default_rig_path().read_text().replace('source = "fe"', 'source = "synthetic"\nfrequencies_hz = [658.0]', 1)
+    text = text.replace('name = "driver"                  # shaft 1 of the housing (smaller y)',
+                        'name = "driver"\ncentre_xy_m = [-0.04445, 0.115]', 1)
+    text = text.replace('[[shafts]]\nname = "driven"', '[[shafts]]\nname = "driven"\ncentre_xy_m = [0.04445, 0.115]', 1)
+    rig = tmp_path / "rig.toml"
+    rig.write_text(text)
+    out = tmp_path / "sim"
+    rc = main(["simulate", "--config", str(rig), "--speeds", "1500", "--revolutions", "1", "--workers", "1",
+               "--out", str(out), "--time-histories", "--json"])
+    cap = capsys.readouterr()
+    assert rc == 0, cap.err
+    obj = json.loads(cap.out)
+    assert str(out / TIME_FILE) in obj["written"] and f"wrote {out / TIME_FILE}" in cap.err
+    pred = read_predicted(out)
+    assert list(pred.speeds_rpm) == [1500.0] and list(pred.revolutions) == [1] and list(pred.mesh_orders) == [28.0]
+    assert pred.sensors == tuple(obj["sensors"])
+    a = predicted_orders(pred, [28]).of(28)[0]
+    np.testing.assert_allclose(a, [obj["mesh_amplitude"][s][0] for s in pred.sensors], rtol=1e-9)
+    rc = main(["simulate", "--config", str(rig), "--speeds", "1500", "--time-histories"])
+    assert rc == 2 and "--time-histories: needs --out" in capsys.readouterr().err
