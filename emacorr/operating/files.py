@@ -51,13 +51,14 @@ def write_run_hdf5(path, records: Sequence, *, attrs: Mapping | None = None, dty
             base = f"rpm_{round(sp):05d}" if sp is not None else f"record_{len(names) + 1:03d}"
             names[base] = names.get(base, 0) + 1
             g = fh.create_group(base if names[base] == 1 else f"{base}_{names[base]}")
-            g.create_dataset("data", data=np.asarray(ts.data, dtype), compression=compression)
-            g.create_dataset("sample_rate", data=ts.sample_rate_hz)
-            g.create_dataset("channel_names", data=np.array(ts.channels, dtype="S"))
-            g.create_dataset("units", data=np.array(ts.units, dtype="S"))
+            # no time stamps in the object headers: the same records give the same bytes
+            g.create_dataset("data", data=np.asarray(ts.data, dtype), compression=compression, track_times=False)
+            g.create_dataset("sample_rate", data=ts.sample_rate_hz, track_times=False)
+            g.create_dataset("channel_names", data=np.array(ts.channels, dtype="S"), track_times=False)
+            g.create_dataset("units", data=np.array(ts.units, dtype="S"), track_times=False)
             labels = ts.dofs.labels() if ts.dofs is not None else [""] * ts.n_channels
             if ts.dofs is not None:
-                g.create_dataset("dofs", data=np.array(labels, dtype="S"))
+                g.create_dataset("dofs", data=np.array(labels, dtype="S"), track_times=False)
             if sp is not None:
                 g.attrs["speed_rpm"] = sp
             for k, v in extra.items():

@@ -96,7 +96,8 @@ def test_round_trip_resampled_and_signs(simdir):
 
 def test_compare_writes_table_and_pictures(simdir, capsys, tmp_path):
     out = tmp_path / "cmp"
-    obj, err = _compare(capsys, "--measured", str(simdir / TIME_FILE), "--predicted", str(simdir), "--out", str(out))
+    obj, err = _compare(capsys, "--measured", str(simdir / TIME_FILE), "--predicted", str(simdir), "--out", str(out),
+                        "--overlay-speeds", "3000")
     assert list(obj["sensors"]["x"]) == ["28", "56", "84"]  # default orders: mesh orders 1-3 x z
     names = {p.split("/")[-1] for p in obj["written"]}
     assert {"comparison.csv", "comparison.md", "orders_x.png", "orders_z.png"} <= names
@@ -127,7 +128,7 @@ def test_study_operating_stage(simdir, tmp_path):
     from emacorr.study.stage import Entry, StageContext
     from emacorr.study.stages import operating
 
-    raw = {"operating": {"measured": str(simdir / TIME_FILE), "orders": [28, 56]}}
+    raw = {"operating": {"measured": str(simdir / TIME_FILE), "orders": [28, 56], "overlay_speeds": [1500.0]}}
     p = tmp_path / "s.toml"
     p.write_text("")
     opts = {"operating": check_section(p, "operating", raw["operating"], operating.OPERATING, tmp_path)}
