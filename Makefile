@@ -7,7 +7,7 @@ PY      = $(VENV)/bin/python
 PIP     = $(PY) -m pip
 DEMO_OUT ?= demo-out
 
-.PHONY: demo test lint test-nastran venv install install-test bench clean screenshot
+.PHONY: demo test lint test-nastran venv install install-test bench clean screenshot notebooks
 
 $(VENV)/bin/python:
 	$(PYTHON) -m venv $(VENV)
@@ -43,6 +43,19 @@ screenshot:
 	chromium --headless --no-sandbox --disable-gpu --disable-background-networking --disable-component-update \
 	  --disable-sync --no-first-run --hide-scrollbars --user-data-dir=$$(mktemp -d) --window-size=1280,1250 \
 	  --virtual-time-budget=10000 --screenshot=docs/img/study_report.png file://$(abspath $(DEMO_OUT))/report.html
+
+# the notebooks (notebooks/NN_*.py, jupytext percent format, paired with NN_*.ipynb): each .ipynb
+# rebuilt from its source (jupytext --sync: the newer of the pair wins), then executed top to bottom
+# in a fresh Jupyter kernel of this venv (nbclient's jupyter-execute) with the outputs saved in it
+NOTEBOOKS = $(sort $(wildcard notebooks/[0-9][0-9]_*.py))
+notebooks: install-test
+	$(PY) -m ipykernel install --sys-prefix --name python3 --display-name "Python 3 (ipykernel)" >/dev/null
+	@for nb in $(NOTEBOOKS); do \
+	  $(VENV)/bin/jupytext --sync $$nb || exit 1; \
+	  t0=$$(date +%s); \
+	  env -u MPLBACKEND $(VENV)/bin/jupyter-execute --inplace --kernel_name=python3 $${nb%.py}.ipynb || exit 1; \
+	  echo "$${nb%.py}.ipynb: executed in $$(( $$(date +%s) - t0 )) s"; \
+	done
 
 lint: install-test
 	$(VENV)/bin/ruff check .

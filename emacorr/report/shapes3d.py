@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -30,7 +31,11 @@ __all__ = ["mode_mesh", "node_displacements", "plot_mode_pair", "write_geometry_
 
 def _pv():
     try:
-        import pyvista as pv
+        with warnings.catch_warnings():
+            # pyvista imports pooch, which imports tqdm.auto: in a Jupyter kernel without ipywidgets
+            # that warns "IProgress not found" into the notebook (no progress bar is ever drawn here)
+            warnings.filterwarnings("ignore", message="IProgress not found")
+            import pyvista as pv
     except ImportError as exc:  # pragma: no cover - pyvista is a core dependency
         raise MissingDependencyError("3-D shape pictures need pyvista (pip install pyvista)") from exc
     if not os.environ.get("DISPLAY"):
