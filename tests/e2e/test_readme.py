@@ -26,8 +26,9 @@ README = (ROOT / "README.md").read_text(encoding="utf-8")
 NUMBERS = json.loads((ROOT / "docs" / "data" / "study_numbers.json").read_text())["numbers"]
 
 #: README commands not run by this test: the make targets run the demo / the whole suite / the
-#: benchmarks (CI runs `make test` itself; tests/e2e/test_demo_script.py runs the demo script)
-NOT_RUN = {"make demo", "make test"}
+#: benchmarks (CI runs `make test` itself; tests/e2e/test_demo_script.py runs the demo script,
+#: tests/e2e/test_notebooks.py the notebooks)
+NOT_RUN = {"make demo", "make test", "make notebooks"}
 #: long commands run with fewer speeds: (README text, replacement)
 SHORTENED = {"--speeds 500:6000:500 --revolutions 4": "--speeds 1500,4000 --revolutions 2"}
 

@@ -96,7 +96,8 @@ def test_round_trip_resampled_and_signs(simdir):
 
 def test_compare_writes_table_and_pictures(simdir, capsys, tmp_path):
     out = tmp_path / "cmp"
-    obj, err = _compare(capsys, "--measured", str(simdir / TIME_FILE), "--predicted", str(simdir), "--out", str(out))
+    obj, err = _compare(capsys, "--measured", str(simdir / TIME_FILE), "--predicted", str(simdir), "--out", str(out),
+                        "--overlay-speeds", "3000")
     assert list(obj["sensors"]["x"]) == ["28", "56", "84"]  # default orders: mesh orders 1-3 x z
     names = {p.split("/")[-1] for p in obj["written"]}
     assert {"comparison.csv", "comparison.md", "orders_x.png", "orders_z.png"} <= names
@@ -117,3 +118,61 @@ def test_mismatched_sensors_and_missing_prediction(simdir, capsys, tmp_path):
     rc = main(["compare", "--measured", str(p), "--predicted", str(tmp_path)])
     err = capsys.readouterr().err
     assert rc == 2 and f"--predicted {tmp_path}: holds no time_histories.h5" in err and "--time-histories" in err
+
+
+def test_study_operating_stage(simdir, tmp_path):
+    """The study's [operating] stage on the simulate entry's records: the same comparison as the CLI
+    (ratio 1 in the round trip), its report section, and a section without 'measured' refused by key."""
+    from emacorr.study.config import Study
+    from emacorr.study.schema import StudyError, check_section
+    from emacorr.study.stage import Entry, StageContext
+    from emacorr.study.stages import operating
+
+    raw = {"operating": {"measured": str(simdir / TIME_FILE), "orders": [28, 56], "overlay_speeds": [1500.0]}}
+    p = tmp_path / "s.toml"
+    p.write_text("")
+    opts = {"operating": check_section(p, "operating", raw["operating"], operating.OPERATING, tmp_path)}
+    study = Study(p, opts, raw)
+    assert operating.applies(study) and not operating.applies(Study(p, opts, {}))
+    out = tmp_path / "entry"
+    out.mkdir()
+    summary = operating.run(StageContext(study, out, {"simulate": Entry("simulate", "k", simdir, {})}))
+    assert summary["speeds_rpm"] == SPEEDS and set(summary["sensors"]["x"]) == {"28", "56"}
+    np.testing.assert_allclose(summary["sensors"]["z"]["56"]["ratio"], 1.0, atol=1e-3)
+    files = sorted(x.name for x in out.iterdir())
+    entry = Entry("operating", "k", out, {"summary": summary, "files": files})
+    (sec,) = operating.report(entry, study, {})
+    assert sec.id == "operating" and len(sec.tables[0].frame) == 3 * 2 and sec.figures
+    bad = Study(p, {"operating": check_section(p, "operating", {"tacho": "t"}, operating.OPERATING, tmp_path)},
+                {"operating": {"tacho": "t"}})
+    with pytest.raises(StudyError, match=r"s\.toml: operating\.measured: expected the measured run file"):
+        operating.check(bad)
+
+
+def test_simulate_time_histories_option(tmp_path, capsys):
+    """`emacorr simulate --out DIR --time-histories` writes DIR/time_histories.h5 (listed on stderr and in the
+    JSON), which read_predicted reads: the speed, whole revolutions, the sensors with their DOF labels, and the
+    prediction's mesh order on the file; the order-28 line is the JSON's mesh amplitude (same DFT line).
+    Without --out the option is refused naming it."""
+    from emacorr.sim.config import default_rig_path
+
+    text = default_rig_path().read_text().replace('source = "fe"', 'source = "synthetic"\nfrequencies_hz = [658.0]', 1)
+    text = text.replace('name = "driver"                  # shaft 1 of the housing (smaller y)',
+                        'name = "driver"\ncentre_xy_m = [-0.04445, 0.115]', 1)
+    text = text.replace('[[shafts]]\nname = "driven"', '[[shafts]]\nname = "driven"\ncentre_xy_m = [0.04445, 0.115]', 1)
+    rig = tmp_path / "rig.toml"
+    rig.write_text(text)
+    out = tmp_path / "sim"
+    rc = main(["simulate", "--config", str(rig), "--speeds", "1500", "--revolutions", "1", "--workers", "1",
+               "--out", str(out), "--time-histories", "--json"])
+    cap = capsys.readouterr()
+    assert rc == 0, cap.err
+    obj = json.loads(cap.out)
+    assert str(out / TIME_FILE) in obj["written"] and f"wrote {out / TIME_FILE}" in cap.err
+    pred = read_predicted(out)
+    assert list(pred.speeds_rpm) == [1500.0] and list(pred.revolutions) == [1] and list(pred.mesh_orders) == [28.0]
+    assert pred.sensors == tuple(obj["sensors"])
+    a = predicted_orders(pred, [28]).of(28)[0]
+    np.testing.assert_allclose(a, [obj["mesh_amplitude"][s][0] for s in pred.sensors], rtol=1e-9)
+    rc = main(["simulate", "--config", str(rig), "--speeds", "1500", "--time-histories"])
+    assert rc == 2 and "--time-histories: needs --out" in capsys.readouterr().err
