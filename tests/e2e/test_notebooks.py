@@ -53,7 +53,7 @@ PROBES = {
     "03_select_modes": (
         't2 = corr.table2()\n'
         'diff = (t2["Analytical (Hz)"] - t2["Experimental (Hz)"]) / t2["Experimental (Hz)"]\n'
-        'ok = t2[(100 * diff.abs() <= 5.0) & (t2["MAC"] >= 0.6)]\n'
+        'ok = t2[(100 * diff.abs() <= 5.0) & (t2["MAC (real shapes)"] >= 0.6)]\n'
         'print(json.dumps({"kept": (paper.fe_index + 1).tolist(), "rule": sorted(ok["FE mode"].tolist()),'
         ' "share_sums": share.sum(axis=1).tolist(), "n_errors": len(errors)}))'),
     "04_simulate": (
