@@ -39,7 +39,11 @@ def add_parser(sub) -> None:
 
 
 def add_input_options(p) -> None:
-    """The test and FE inputs and how they are mapped (shared with ``emacorr select``)."""
+    """The test and FE inputs and how they are mapped and paired (shared with ``emacorr select``)."""
+    p.add_argument("--freq-weight", type=float, default=1.0, metavar="W",
+                   help="pairing score MAC - W x |df|/f (default 1: 0.01 MAC per %% frequency difference; 0 = MAC only)")
+    p.add_argument("--ambiguity-margin", type=float, default=0.02, metavar="D",
+                   help="warn about pairs with another candidate within D of the pair's MAC (default 0.02)")
     p.add_argument("--test", required=True, metavar="TEST_MODES", help="test (EMA) mode file")
     p.add_argument("--fe", required=True, metavar="FE_MODES",
                    help="FE mode file, or 'housing[:CONFIG]' to solve the built-in housing model")
@@ -135,8 +139,17 @@ def run_correlation(args, test, tgeom, fe, fgeom):
         tr = rigid_fit(tgeom.coordinates_of(t_ids), fgeom.coordinates_of(f_ids))
         log.info("rigid alignment from %d node pairs: rms residual %.3g m", len(t_ids), tr.rms_residual_m)
         opts["alignment"] = tr
+    import math
+
+    fw = getattr(args, "freq_weight", 1.0)
+    am = getattr(args, "ambiguity_margin", 0.02)
+    if not (math.isfinite(fw) and fw >= 0):
+        raise ParameterError(f"--freq-weight: expected a finite value >= 0, found {fw}")
+    if not (math.isfinite(am) and am >= 0):
+        raise ParameterError(f"--ambiguity-margin: expected a finite value >= 0, found {am}")
     return correlate(test, fe, test_geometry=tgeom if spatial else None, fe_geometry=fgeom if spatial else None,
-                     min_mac=args.min_mac, freq_window_pct=args.freq_window_pct, **opts)
+                     min_mac=args.min_mac, freq_window_pct=args.freq_window_pct, freq_weight=fw,
+                     ambiguity_margin=am, **opts)
 
 
 def write_outputs(out_dir: Path, c, tgeom, fgeom, *, gif: bool = False, max_pictures: int = 12) -> list[Path]:

@@ -19,7 +19,7 @@ from ..geometry import Geometry
 from ..modes import ModeSet
 from .mac import as_shape_matrix, comac, mac, modal_scale_factor
 from .mapping import DofMap, RigidTransform, map_dofs
-from .pairing import DEFAULT_MIN_MAC, Pairing, pair_modes
+from .pairing import DEFAULT_AMBIGUITY_MARGIN, DEFAULT_FREQ_WEIGHT, DEFAULT_MIN_MAC, Pairing, pair_modes
 from .table2 import difference_pct_rounded, table2
 
 __all__ = ["INVISIBLE_RATIO", "Correlation", "check_modes", "correlate", "invisible_modes"]
@@ -102,10 +102,25 @@ class Correlation:
             }
             for i, j, th, fh, d, m in zip(p.test_index, p.fe_index, p.test_hz, p.fe_hz, diff, p.mac)
         ]
+        amb = [
+            {
+                "test_mode": a.test_index + 1,
+                "fe_mode": a.fe_index + 1,
+                "mac": a.mac,
+                "score": a.score,
+                "other_test_mode": a.other_test + 1 if a.other_test >= 0 else None,
+                "other_fe_mode": a.other_fe + 1 if a.other_fe >= 0 else None,
+                "other_mac": a.other_mac,
+                "other_score": a.other_score,
+            }
+            for a in p.ambiguous
+        ]
         return {
             "pairs": pairs,
             "unpaired_test": [int(i) + 1 for i in p.unpaired_test],
             "unpaired_fe": [int(j) + 1 for j in p.unpaired_fe],
+            "pairing_score": f"MAC - {p.freq_weight:g} x |f_fe - f_test| / f_test",
+            "ambiguous": amb,
         }
 
 
@@ -118,6 +133,8 @@ def correlate(
     min_mac: float = DEFAULT_MIN_MAC,
     freq_window_pct: float | None = None,
     alignment: RigidTransform | None = None,
+    freq_weight: float = DEFAULT_FREQ_WEIGHT,
+    ambiguity_margin: float = DEFAULT_AMBIGUITY_MARGIN,
     **map_options,
 ) -> Correlation:
     """Correlate a test mode set with an FE mode set.
@@ -125,8 +142,11 @@ def correlate(
     Test and FE modes on different node numberings are mapped through the two
     geometries; without geometry, same-labelled DOFs are matched directly.
     ``map_options`` go to :func:`~emacorr.correlate.mapping.map_dofs`
-    (``node_tol_m``, ``tol_m``, ``interpolate``, ``check_scale``).
+    (``node_tol_m``, ``tol_m``, ``interpolate``, ``check_scale``); ``freq_weight`` and
+    ``ambiguity_margin`` to :func:`~emacorr.correlate.pairing.pair_modes` (the pairing score
+    ``MAC - freq_weight |df| / f``; ambiguous pairs are warned about).
     """
+    pair_options = {"freq_weight": freq_weight, "ambiguity_margin": ambiguity_margin}
     check_modes("test modes", test)
     check_modes("FE modes", fe)
     dm = map_dofs(
@@ -165,5 +185,15 @@ def correlate(
             m[:, vis] = mac(t.shapes, phi[:, vis])
     else:
         m = mac(t.shapes, phi)
-    pairing = pair_modes(m, t.frequency_hz, fe.frequency_hz, min_mac=min_mac, freq_window_pct=freq_window_pct)
+    pairing = pair_modes(m, t.frequency_hz, fe.frequency_hz, min_mac=min_mac, freq_window_pct=freq_window_pct,
+                         **pair_options)
+    if pairing.ambiguous:
+        listed = "; ".join(a.describe(t.frequency_hz, fe.frequency_hz) for a in pairing.ambiguous)
+        warnings.warn(
+            EmacorrWarning(
+                f"correlate: {len(pairing.ambiguous)} ambiguous pair(s), another candidate within MAC "
+                f"{pairing.ambiguity_margin:g} (pairing score = MAC - {pairing.freq_weight:g} x |df|/f): {listed}"
+            ),
+            stacklevel=2,
+        )
     return Correlation(t, fe, f_at, dm, m, pairing)

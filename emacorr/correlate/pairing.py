@@ -1,10 +1,22 @@
-"""Optimal test-FE mode pairing: maximise the total MAC (Hungarian algorithm).
+"""Optimal test-FE mode pairing: maximise the total pairing score (Hungarian algorithm).
 
-:func:`pair_modes` solves the linear assignment problem on the MAC matrix
-(``scipy.optimize.linear_sum_assignment``); pairs below ``min_mac`` (default
-0.6) or outside an optional frequency window are not pairs, and both sides'
-unpaired modes are listed.  Entries that cannot be pairs are excluded *before*
-the assignment, so a forbidden pair never steals a mode from an allowed one.
+:func:`pair_modes` solves the linear assignment problem (``scipy.optimize.linear_sum_assignment``)
+on the score
+
+    s_ij = MAC_ij - freq_weight * |f_fe,j - f_test,i| / f_test,i
+
+(``freq_weight`` default 1: one unit of MAC per 100 % frequency difference, so 5 % costs 0.05;
+0 gives the plain total-MAC assignment).  MAC alone cannot tell two FE modes of nearly the same
+shape apart -- a local panel mode and its neighbour, say -- while the frequency can: test 1484 Hz
+against FE 1515 Hz (2.1 %, MAC 0.8748) and FE 1590 Hz (7.1 %, MAC 0.8815) scores 0.8538 against
+0.8105 and pairs with 1515 Hz, where MAC alone takes 1590 Hz on a 0.007 difference.  Whether a pair
+is allowed is still decided on MAC (``>= min_mac``) and the optional frequency window alone, and
+entries that cannot be pairs are excluded *before* the assignment, so a forbidden pair never
+steals a mode from an allowed one.  Both sides' unpaired modes are listed.
+
+**Ambiguous pairs**: a pair for which another allowed candidate (another FE mode for that test
+mode, or another test mode for that FE mode) has a MAC within ``ambiguity_margin`` (default 0.02)
+of the pair's is listed in ``Pairing.ambiguous`` with both candidates (the correlation warns).
 """
 
 from __future__ import annotations
@@ -18,9 +30,37 @@ from .. import _validate as v
 from ..errors import DimensionError, ParameterError
 from .mac import frequency_error_pct
 
-__all__ = ["DEFAULT_MIN_MAC", "Pairing", "pair_modes"]
+__all__ = ["DEFAULT_AMBIGUITY_MARGIN", "DEFAULT_FREQ_WEIGHT", "DEFAULT_MIN_MAC", "AmbiguousPair", "Pairing", "pair_modes"]
 
 DEFAULT_MIN_MAC = 0.6
+DEFAULT_FREQ_WEIGHT = 1.0
+DEFAULT_AMBIGUITY_MARGIN = 0.02
+
+
+@dataclass(frozen=True)
+class AmbiguousPair:
+    """A pair (``test_index``, ``fe_index``, 0-based) and a competing candidate within the MAC margin:
+    ``other_fe`` (another FE mode for the same test mode) or ``other_test`` (another test mode for
+    the same FE mode), the other -1.  ``mac``/``other_mac`` and the pairing scores of both."""
+
+    test_index: int
+    fe_index: int
+    other_test: int
+    other_fe: int
+    mac: float
+    other_mac: float
+    score: float
+    other_score: float
+
+    def describe(self, test_hz, fe_hz) -> str:
+        def side(t, f, m):
+            d = (fe_hz[f] - test_hz[t]) / test_hz[t] * 100 if test_hz[t] > 0 else float("nan")
+            return f"test {t + 1} ({test_hz[t]:.1f} Hz) - FE {f + 1} ({fe_hz[f]:.1f} Hz): MAC {m:.4f}, {d:+.1f} %"
+
+        ot = self.test_index if self.other_test < 0 else self.other_test
+        of = self.fe_index if self.other_fe < 0 else self.other_fe
+        return (f"{side(self.test_index, self.fe_index, self.mac)} (paired, score {self.score:.4f}) over "
+                f"{side(ot, of, self.other_mac)} (score {self.other_score:.4f})")
 
 
 @dataclass(frozen=True, eq=False)
@@ -41,6 +81,9 @@ class Pairing:
     unpaired_fe: np.ndarray
     min_mac: float = DEFAULT_MIN_MAC
     freq_window_pct: float | None = None
+    freq_weight: float = 0.0
+    ambiguous: tuple[AmbiguousPair, ...] = ()
+    ambiguity_margin: float = DEFAULT_AMBIGUITY_MARGIN
 
     def __post_init__(self) -> None:
         for name in ("test_index", "fe_index", "unpaired_test", "unpaired_fe"):
@@ -70,6 +113,8 @@ def pair_modes(
     *,
     min_mac: float = DEFAULT_MIN_MAC,
     freq_window_pct: float | None = None,
+    freq_weight: float = DEFAULT_FREQ_WEIGHT,
+    ambiguity_margin: float = DEFAULT_AMBIGUITY_MARGIN,
 ) -> Pairing:
     """Pair test modes (rows of ``mac_matrix``) with FE modes (columns).
 
@@ -80,6 +125,9 @@ def pair_modes(
         recorded in the result (NaN-free).  ``None`` gives zeros.
     min_mac : pairs need ``MAC >= min_mac`` (default 0.6).
     freq_window_pct : if given, pairs also need ``|f_fe - f_test| / f_test * 100 <= freq_window_pct``.
+    freq_weight : weight of the relative frequency difference in the pairing score (module text);
+        needs both frequency lists when > 0 (without them the score is the MAC).
+    ambiguity_margin : MAC margin of the ambiguous-pair list.
     """
     M = np.asarray(mac_matrix, dtype=float)
     if M.ndim != 2:
@@ -95,6 +143,10 @@ def pair_modes(
         raise DimensionError(
             f"pair_modes: mac_matrix is {M.shape} but {len(th)} test and {len(fh)} FE frequencies were given"
         )
+    if not (np.isfinite(freq_weight) and freq_weight >= 0):
+        raise ParameterError(f"pair_modes: freq_weight must be a finite value >= 0, found {freq_weight}")
+    if not (np.isfinite(ambiguity_margin) and ambiguity_margin >= 0):
+        raise ParameterError(f"pair_modes: ambiguity_margin must be a finite value >= 0, found {ambiguity_margin}")
     allowed = min_mac <= M
     if freq_window_pct is not None:
         if test_hz is None or fe_hz is None:
@@ -106,13 +158,27 @@ def pair_modes(
         err = np.abs(fh[None, :] - th[:, None]) / th[:, None] * 100.0
         allowed &= err <= freq_window_pct
     if nt and nf:
-        # maximise the total MAC of accepted pairs: a forbidden entry scores 0 and is dropped after
-        score = np.where(allowed, M, 0.0)
-        rows, cols = linear_sum_assignment(score, maximize=True)
+        # maximise the total score of accepted pairs: a forbidden entry scores 0 and is dropped after;
+        # allowed scores are lifted above 0 only if a large frequency difference made one negative
+        score = _score(M, th, fh, freq_weight if (test_hz is not None and fe_hz is not None) else 0.0)
+        low = float(score[allowed].min()) if allowed.any() else 1.0
+        shift = 1e-6 - low if low <= 0 else 0.0
+        rows, cols = linear_sum_assignment(np.where(allowed, score + shift, 0.0), maximize=True)
         ok = allowed[rows, cols]
         rows, cols = rows[ok], cols[ok]
     else:
+        score = np.zeros_like(M)
         rows = cols = np.zeros(0, dtype=np.int64)
+    amb = []
+    for i, j in zip(rows, cols):
+        for jj in np.flatnonzero(allowed[i]):
+            if jj != j and M[i, jj] >= M[i, j] - ambiguity_margin:
+                amb.append(AmbiguousPair(int(i), int(j), -1, int(jj), float(M[i, j]), float(M[i, jj]),
+                                         float(score[i, j]), float(score[i, jj])))
+        for ii in np.flatnonzero(allowed[:, j]):
+            if ii != i and M[ii, j] >= M[i, j] - ambiguity_margin:
+                amb.append(AmbiguousPair(int(i), int(j), int(ii), -1, float(M[i, j]), float(M[ii, j]),
+                                         float(score[i, j]), float(score[ii, j])))
     order = np.lexsort((rows, th[rows]))
     rows, cols = rows[order], cols[order]
     return Pairing(
@@ -125,4 +191,17 @@ def pair_modes(
         unpaired_fe=np.setdiff1d(np.arange(nf), cols),
         min_mac=float(min_mac),
         freq_window_pct=None if freq_window_pct is None else float(freq_window_pct),
+        freq_weight=float(freq_weight if (test_hz is not None and fe_hz is not None) else 0.0),
+        ambiguous=tuple(sorted(amb, key=lambda a: (th[a.test_index], a.fe_index))),
+        ambiguity_margin=float(ambiguity_margin),
     )
+
+
+def _score(M: np.ndarray, th: np.ndarray, fh: np.ndarray, weight: float) -> np.ndarray:
+    """The pairing score ``MAC - weight |f_fe - f_test| / f_test`` (module text)."""
+    if weight == 0:
+        return M.copy()
+    if np.any(th <= 0):
+        raise ParameterError("pair_modes: test frequencies must be > 0 Hz for the frequency-weighted score "
+                             "(or set freq_weight = 0)")
+    return M - weight * np.abs(fh[None, :] - th[:, None]) / th[:, None]

@@ -94,6 +94,7 @@ class Selection:
     mac: np.ndarray  # 0 where unpaired
     freq_tol_pct: float
     min_mac: float
+    left_out: tuple[tuple[int, float, str], ...] = ()  # (0-based FE index, Hz, why it is out) for every other FE mode
 
     def __post_init__(self) -> None:
         for k in ("fe_index", "test_index"):
@@ -131,7 +132,15 @@ class Selection:
                 "mac": float(self.mac[k]) if paired else None,
                 "reason": self.reason[k],
             })
-        return {"selected": rows, "n_selected": len(self), "freq_tol_pct": self.freq_tol_pct, "min_mac": self.min_mac}
+        out = [{"fe_mode": j + 1, "fe_hz": f, "reason": r} for j, f, r in self.left_out]
+        return {"selected": rows, "n_selected": len(self), "freq_tol_pct": self.freq_tol_pct, "min_mac": self.min_mac,
+                "left_out": out}
+
+    def left_out_table(self) -> pd.DataFrame:
+        """One row per FE mode left out: number, frequency, reason."""
+        return pd.DataFrame({"FE mode": [j + 1 for j, _, _ in self.left_out],
+                             "FE (Hz)": [f for _, f, _ in self.left_out],
+                             "Reason": [r for _, _, r in self.left_out]})
 
 
 def choose_modes(
@@ -191,13 +200,30 @@ def choose_modes(
         for j in np.flatnonzero(frac >= min_effective_mass_fraction):
             reasons[j].append(f"{frac[j] * 100:.0f} % effective mass")
     chosen = np.array([j for j in range(n) if reasons[j]], dtype=np.int64)
+    out_reason = {}
+    for j in range(n):
+        if reasons[j]:
+            continue
+        if test_of[j] < 0:
+            out_reason[j] = f"not paired (no test partner at MAC >= {pairing.min_mac:g})"
+        else:
+            e = abs(fe.frequency_hz[j] - test_hz[j]) / test_hz[j] * 100
+            why = []
+            if e > freq_tol_pct + 1e-12:
+                why.append(f"{e:.1f} % > {freq_tol_pct:g} %")
+            if mac_of[j] < min_mac:
+                why.append(f"MAC {mac_of[j]:.2f} < {min_mac:g}")
+            out_reason[j] = f"paired with test mode {test_of[j] + 1} (MAC {mac_of[j]:.2f}, {e:.1f} %) but " + \
+                " and ".join(why)
+        if min_flex_fraction is not None:
+            out_reason[j] += f"; below {min_flex_fraction * 100:g} % of the flexibility at every bearing DOF"
     chosen = chosen[np.argsort(fe.frequency_hz[chosen], kind="stable")]
     sub = fe.select(chosen)
     from dataclasses import replace
 
     sub = replace(sub, source=f"{fe.source} reduced: {len(chosen)} of {n} modes".strip())
     return Selection(sub, chosen, tuple("; ".join(reasons[j]) for j in chosen), test_of[chosen], test_hz[chosen],
-                     mac_of[chosen], float(freq_tol_pct), float(min_mac))
+                     mac_of[chosen], float(freq_tol_pct), float(min_mac), tuple((j, float(fe.frequency_hz[j]), r) for j, r in sorted(out_reason.items())))
 
 
 def select_modes(fe: ModeSet, pairing, **kw) -> ModeSet:

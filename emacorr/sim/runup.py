@@ -3,7 +3,12 @@
 ``Omega(t) = Omega_0 + alpha t``, input angle ``phi = Omega_0 t + alpha t^2 / 2``.  The
 equations gain the angular-acceleration term of Eq. 1, ``alpha G q`` (G per unit input
 speed, as in the gyroscopic term ``Omega(t) G q'``), and the imbalance its tangential part
-``-m e theta_s'' (-sin, cos)`` (the mass's inertia resists the acceleration).  The mesh positions now differ from step to step in a way that
+``-m e theta_s'' (-sin, cos)`` (the mass's inertia resists the acceleration), and the
+drive train its inertia torque: the coordinates are measured from the nominal rotation
+``theta_s = r_s phi`` of every shaft (and of the motor and dynamometer inertias), whose angular
+acceleration ``alpha r_s`` enters as the d'Alembert load ``-alpha M rho`` (``rho`` the nominal
+rotation per unit input angle, :func:`inertia_load`): ``J alpha`` per inertia, carried by the
+input coupling and, on the load side, by the mesh.  The mesh positions now differ from step to step in a way that
 is not periodic, so the mesh law is evaluated by ``gear.mesh_forces`` itself at every stage
 (the general, slower path; constant speeds use the batched tabulated path of
 :mod:`emacorr.sim.integrate`).  The step is the stable one of the highest speed (stability
@@ -25,7 +30,30 @@ from .harmonic import static_solution
 from .integrate import RK4_LIMIT, _check, speed_eigenvalues
 from .system import LinearSystem
 
-__all__ = ["RunUpResult", "run_up"]
+__all__ = ["RunUpResult", "inertia_load", "run_up"]
+
+
+def inertia_load(msys: LinearSystem) -> np.ndarray:
+    """(n,) generalised load per unit input angular acceleration: ``-T^T M rho`` with ``rho`` the
+    nominal rigid rotation per unit input angle (each shaft's torsional DOFs its signed speed
+    ratio, the motor and dynamometer inertias those of the input and load shafts) in the physical
+    model behind ``msys``."""
+    from .model import shaft_speed_ratios
+
+    ps = msys.physical if msys.physical is not None else msys
+    cfg = ps.config
+    if cfg is None:
+        raise ParameterError("run_up: the system has no configuration (build it with model.assemble)")
+    ratios = shaft_speed_ratios(cfg)
+    aux = {"motor": ratios[cfg.drive.input_shaft], "dyno": ratios[cfg.drive.load_shaft]}
+    rho = np.zeros(ps.n)
+    for i, lab in enumerate(ps.rotor_labels):
+        parts = lab.split(":")
+        if parts[-1] != "theta_t":
+            continue
+        rho[i] = ratios[parts[0]] if len(parts) == 3 else aux[parts[0]]
+    f = -(ps.M @ rho)
+    return f @ msys.T if msys.T is not None else f
 
 
 @dataclass(frozen=True, eq=False)
@@ -43,7 +71,8 @@ class RunUpResult:
 def run_up(msys: LinearSystem, rpm_start: float, rpm_end: float, duration_s: float, *,
            min_steps_per_mesh_cycle: int = 40, safety: float = 0.9, dt_s: float | None = None,
            record_every: int = 1) -> RunUpResult:
-    """Integrate a linear speed ramp from ``rpm_start`` to ``rpm_end`` over ``duration_s``."""
+    """Integrate a linear speed ramp from ``rpm_start`` to ``rpm_end`` over ``duration_s`` (a run-down
+    when ``rpm_end < rpm_start``)."""
     for name, x in (("rpm_start", rpm_start), ("rpm_end", rpm_end)):
         if not (np.isfinite(x) and x > 0):
             raise ParameterError(f"{name}: expected a speed > 0 rpm, found {x}")
@@ -82,11 +111,12 @@ def _run_up(msys, r0, r1, T, nmin, safety, dt_user, every):
     K, C, G = msys.K, msys.C, msys.G
     ratio = np.asarray(msys.harmonic_ratio, float)
     meshes = msys.meshes
+    f_alpha = alpha * inertia_load(msys)
 
     def acc(t, q, v, want=False):
         om = w0 + alpha * t
         phi = w0 * t + 0.5 * alpha * t * t
-        a = msys.f_static - K @ q - C @ v - om * (G @ v) - alpha * (G @ q)
+        a = msys.f_static + f_alpha - K @ q - C @ v - om * (G @ v) - alpha * (G @ q)
         for k, r in enumerate(ratio):
             c, s = math.cos(r * phi), math.sin(r * phi)
             a = a + c * (om * om * msys.P_imb_c[k] + msys.P_bow_c[k]) + s * (om * om * msys.P_imb_s[k] + msys.P_bow_s[k])

@@ -49,6 +49,8 @@ def _key(st: Stage, study: Study, entries: dict[str, Entry]) -> str:
     if missing:
         raise StudyError(f"stage {st.name} needs stage(s) {missing} first")  # pragma: no cover - registry order bug
     options = {sec: study.options[sec] for sec in st.sections}
+    if st.extra_key is not None:
+        options.update({f"extra:{k}": v for k, v in st.extra_key(study).items()})
     inputs = st.inputs(study) if st.inputs is not None else []
     return key_of(st.name, options, inputs, {d: entries[d].key for d in deps})
 

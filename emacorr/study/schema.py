@@ -38,7 +38,7 @@ class Option:
 
     ``kind``: ``float``, ``int``, ``str``, ``bool``, ``path`` (an existing file), ``paths``
     (one file or a list of files), ``band`` (two numbers ``[lo, hi]``, ``0 <= lo < hi``),
-    ``floats`` (a list of numbers), ``strs`` (a list of strings), ``speeds`` (``"a:b:step"``,
+    ``floats`` (a list of numbers), ``ints`` (a list of integers), ``strs`` (a list of strings), ``speeds`` (``"a:b:step"``,
     ``"a,b,c"`` or a list of numbers), ``str_or_strs`` (one string or a list).  ``lo``/``hi``
     bound numbers (inclusive; ``lo_open`` makes the lower bound exclusive); ``choices`` limits
     strings; ``default`` None means "not set" (the library's own default applies).
@@ -136,6 +136,10 @@ def check_value(opt: Option, v: Any, where: str, base: Path) -> Any:
         if not isinstance(v, list):
             raise StudyError(f"{where}: expected a list of numbers in {opt.unit or 'the unit given'}, found {_show(v)}")
         return [_number(x, f"{where}[{i}]", opt) for i, x in enumerate(v)]
+    if k == "ints":
+        if not isinstance(v, list) or not v:
+            raise StudyError(f"{where}: expected a non-empty list of integers, found {_show(v)}")
+        return [_number(x, f"{where}[{i}]", opt, integer=True) for i, x in enumerate(v)]
     if k in ("strs", "str_or_strs"):
         items = [v] if (k == "str_or_strs" and isinstance(v, str)) else v
         if not isinstance(items, list) or not all(isinstance(x, str) for x in items):

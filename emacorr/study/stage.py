@@ -74,7 +74,8 @@ class Stage:
     content enters the key; ``applies(study)`` is False when the stage has nothing to do for
     this study (skipped, not cached); ``report(entry, study, entries)`` -> list of
     :class:`emacorr.report.html.Section`; ``exports`` maps entry file names to names in the
-    output folder (copied after every run).
+    output folder (copied after every run); ``extra_key(study)`` returns options of other
+    sections that this study's run of the stage reads (they enter its key).
     """
 
     name: str
@@ -87,3 +88,4 @@ class Stage:
     applies: Callable[[Any], bool] | None = None
     report: Callable[..., list] | None = None
     exports: dict[str, str] = field(default_factory=dict)
+    extra_key: Callable[[Any], dict] | None = None  # other sections' options that enter the key for this study

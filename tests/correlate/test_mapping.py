@@ -189,6 +189,8 @@ def test_correlate_warns_about_unmatched_and_tam_checks_sizes():
         warnings.simplefilter("always")
         c = correlate(test, fe, test_geometry=tg, fe_geometry=geom, min_mac=0.0)
     msg = [str(w.message) for w in rec if issubclass(w.category, EmacorrWarning)]
+    # random shapes at min_mac 0 also give ambiguous pairs (every MAC is allowed): their own warning
+    msg = [m for m in msg if "ambiguous pair" not in m]
     assert len(msg) == 2 and "3 of 9 test DOFs" in msg[0] and "3:+X" in msg[0]
     # plate pattern (1, 2) has a nodal line through both kept test points (y = b/2, x = a/3, 2a/3):
     # what is left there is round-off (sin(pi) = 1.2e-16), and it is said so

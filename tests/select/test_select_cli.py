@@ -39,3 +39,16 @@ def test_select_cli_writes_uff55(tmp_path, capsys):
     rc = main(["select", "--test", str(tmp_path / "test.uff"), "--fe", str(tmp_path / "fe.uff"),
                "--out", str(tmp_path / "x.uff"), "--min-flex-fraction", "0.2"])
     assert rc == 2 and "--bearing-dofs" in capsys.readouterr().err
+    # every FE mode left out has a reason (the 3 plate modes the test did not measure: not paired)
+    rc = main(["select", "--test", str(tmp_path / "test.uff"), "--fe", str(tmp_path / "fe.uff"),
+               "--out", str(out), "--json"])
+    obj = json.loads(capsys.readouterr().out)
+    assert [r["fe_mode"] for r in obj["left_out"]] == [2, 5, 7]
+    assert all(r["reason"].startswith("not paired") for r in obj["left_out"])
+    rc = main(["select", "--test", str(tmp_path / "test.uff"), "--fe", str(tmp_path / "fe.uff"),
+               "--out", str(tmp_path / "x.uff"), "--rule", "modes"])
+    assert rc == 2 and "--rule modes needs --modes" in capsys.readouterr().err
+    rc = main(["select", "--test", str(tmp_path / "test.uff"), "--fe", str(tmp_path / "fe.uff"),
+               "--out", str(tmp_path / "x.uff"), "--rule", "modes", "--modes", "1,x"])
+    assert rc == 2 and "--modes: expected comma-separated FE mode numbers" in capsys.readouterr().err
+    assert not (tmp_path / "x.uff").exists()

@@ -43,6 +43,12 @@ def test_paper_table2_selection_within_5_and_3_percent():
     assert t["Difference (%)"].tolist() == [0.0, -4.1, 3.0, 2.6, 2.6, 0.0, 1.1, 1.7]
     with pytest.raises(ParameterError, match="no FE mode"):
         select_modes(fe, pairing, min_mac=0.99)
+    # every FE mode left out has a reason: the 8 extra modes were never paired; at 3 % the two
+    # pairs outside the tolerance say so with their difference
+    assert [j for j, _, _ in sel.left_out] == sorted(set(range(16)) - set(idx.tolist()))
+    assert all(r.startswith("not paired") for _, _, r in sel.left_out)
+    why3 = {round(f): r for _, f, r in choose_modes(fe, pairing, freq_tol_pct=3.0).left_out}
+    assert "4.1 % > 3 %" in why3[1006] and "3.0 % > 3 %" in why3[1762]
 
 
 def test_flexibility_fraction_and_bearing_criterion():

@@ -3,6 +3,7 @@
 The existing run-up test (test_sim_dynamics) runs at zero acceleration, where these terms vanish."""
 
 import numpy as np
+import pytest
 from scipy.integrate import solve_ivp
 from simrigs import two_shaft
 
@@ -34,6 +35,24 @@ def _imbalance_force_by_kinematics(ms, phi_of_t, t, h=1e-6):
     return f
 
 
+def _nominal_rotation(ms):
+    """Nominal rigid rotation per unit input angle in the physical model: every torsional DOF turns
+    with its shaft's signed ratio (taken from the shaft order of ``harmonic_ratio``)."""
+    ps = ms.physical
+    ratio = dict(zip([s.name for s in ps.config.shafts], np.asarray(ps.harmonic_ratio, float)))
+    return np.array([ratio[lab.split(":")[0]] if lab.endswith(":theta_t") else 0.0 for lab in ps.rotor_labels]
+                    + [0.0] * (ps.n - len(ps.rotor_labels)))
+
+
+def _drive_train_inertia_by_kinematics(ms, phi_of_t, t, h=1e-6):
+    """Oracle for the drive train's inertia load: the coordinates are measured from the nominal
+    rotation phi(t) rho, so the inertias feel minus their mass times its acceleration (d'Alembert),
+    the second derivative taken numerically."""
+    rho = _nominal_rotation(ms)
+    acc = (phi_of_t(t + h) - 2 * phi_of_t(t) + phi_of_t(t - h)) / (h * h) * rho
+    return -(ms.physical.M @ acc) @ ms.T
+
+
 def test_run_up_imbalance_load_is_minus_mass_times_acceleration():
     """Oracle: scipy solve_ivp (DOP853, rtol 1e-9) on the same modal equations, with the imbalance
     load from the kinematics of the imbalance mass (above) instead of the closed form: a steep ramp
@@ -54,7 +73,8 @@ def test_run_up_imbalance_load_is_minus_mass_times_acceleration():
     def rhs(t, y):
         q, v = y[: ms.n], y[ms.n:]
         om = w0 + alpha * t
-        a = ms.f_static - K @ q - C @ v - om * (G @ v) - alpha * (G @ q) + _imbalance_force_by_kinematics(ms, phi, t)
+        a = (ms.f_static - K @ q - C @ v - om * (G @ v) - alpha * (G @ q) + _imbalance_force_by_kinematics(ms, phi, t)
+             + _drive_train_inertia_by_kinematics(ms, phi, t))
         s = np.array([(mc.order * phi(t) / (2 * np.pi)) % 1.0])
         W, ff, md, mn = mc.law.forces(s, np.array([mc.h @ q + mc.delta0]), np.array([mc.h @ v]))
         a = a - mc.h * W[0] + mc.p_friction * ff[0] + mc.g_driver * md[0] + mc.g_driven * mn[0]
@@ -69,3 +89,34 @@ def test_run_up_imbalance_load_is_minus_mass_times_acceleration():
     assert rng > 5e-10  # the imbalance really moves the mesh (not a vacuous comparison)
     err = np.abs(d - d_ref).max() / rng
     assert err < 0.01, err
+
+
+def test_run_up_and_run_down_mesh_force_carries_the_driven_inertia_torque():
+    """Closed form: a slow ramp (speed change 600 rpm over 50 ms, 35 periods of the lowest torsional
+    mode) on a linear mesh with no excitation but the load: the mesh must also accelerate the
+    driven side, so its mean force is (T + J_2 alpha_2) / r_b2 -- J_2 the driven shaft's polar
+    inertia (shaft + gear, computed here from the geometry), alpha_2 = alpha for the 28/28 pair.
+    Run-up raises, run-down (rpm_end < rpm_start) lowers the force by the same amount.  All rotor
+    modes (measured: equal to 1e-8; the 8 kHz plain truncation reads 1.6 % low, the static
+    compliance of the modes it drops)."""
+    from emacorr.sim.harmonic import static_solution as stat
+
+    cfg = two_shaft(n_nodes=5, casing_freqs=None, bow=0.0, imbalance=0.0)
+    ms = reduce(assemble(cfg), None, rotor_residual=False)
+    sh = cfg.shaft("driven")
+    le = np.diff(np.asarray(sh.node_z_m, float))
+    do = np.broadcast_to(np.asarray(sh.outer_diameter_m, float), le.shape)
+    di = np.broadcast_to(np.asarray(getattr(sh, "inner_diameter_m", 0.0), float), le.shape)
+    j2 = float(np.sum(sh.density_kg_m3 * np.pi * (do**4 - di**4) / 32 * le)) + sum(d.polar_inertia_kg_m2 for d in sh.disks)
+    rb = ms.meshes[0].law.base_radius_driven_m
+    w_static = ms.meshes[0].h @ stat(ms) + ms.meshes[0].delta0
+    k = ms.meshes[0].law.k_mean_n_per_m
+    for r0, r1 in ((1000.0, 1600.0), (1600.0, 1000.0)):
+        T = 0.05
+        alpha = 2 * np.pi * (r1 - r0) / 60 / T
+        ru = run_up(ms, r0, r1, T)
+        half = ru.time_s >= T / 2
+        shift = ru.mesh_force_n[0, half].mean() - k * w_static
+        expect = j2 * alpha / rb
+        assert abs(expect) > 5.0  # newtons: well above the residual oscillation
+        assert shift == pytest.approx(expect, rel=1e-4), (r0, r1, shift, expect)

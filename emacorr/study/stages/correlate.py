@@ -15,6 +15,10 @@ from ._common import figures_of, study_error
 CORRELATE = (
     Option("min_mac", "float", 0.6, "", "minimum MAC of a pair", lo=0.0, hi=1.0),
     Option("freq_window_pct", "float", None, "%", "pairs must also lie within this frequency difference", lo=0.0),
+    Option("freq_weight", "float", 1.0, "", "pairing score MAC - freq_weight x abs(f_fe - f_test) / f_test (0: MAC only; "
+           "docs/correlate.md)", lo=0.0),
+    Option("ambiguity_margin", "float", 0.02, "", "warn about pairs with another candidate within this MAC "
+           "margin", lo=0.0, hi=1.0),
     Option("tol_m", "float", None, "m", "how far a test point may lie from the FE surface (default: half the FE "
            "mesh size)", lo=0.0),
     Option("check_scale", "bool", True, "", "check that test and FE geometries have the same size (units)"),
@@ -50,7 +54,8 @@ def run(ctx) -> dict:
     b = load_arrays(ctx.entry("fe").path("fe.npz"))
     fe, fgeom = unpack_modes(b), unpack_geometry(b)
     args = SimpleNamespace(tol_m=o["tol_m"], no_scale_check=not o["check_scale"], min_mac=o["min_mac"],
-                           freq_window_pct=o["freq_window_pct"],
+                           freq_window_pct=o["freq_window_pct"], freq_weight=o["freq_weight"],
+                           ambiguity_margin=o["ambiguity_margin"],
                            align_nodes=",".join(o["align_nodes"]) if o["align_nodes"] else None)
     with warnings.catch_warnings(record=True) as caught, study_error(ctx.study.where("correlate", "tol_m")):
         warnings.simplefilter("always")
