@@ -41,7 +41,9 @@ def default_rig_path() -> Path:
 
 
 def parse_speeds(text, *, name: str = "speeds_rpm") -> np.ndarray:
-    """``"500:6000:250"`` (start:stop:step, stop included), ``"1500,5500"`` or a list -> rpm array."""
+    """``"500:6000:250"`` (start:stop:step, stop included; ``"6000:500:250"`` descends), ``"1500,5500"``
+    or a list (any order) -> rpm array in the order given.  A sweep of constant speeds does not
+    depend on their order (each speed is its own steady state); its results are listed ascending."""
     if isinstance(text, (list, tuple, np.ndarray)):
         vals = np.asarray(text, float)
     else:
@@ -52,9 +54,10 @@ def parse_speeds(text, *, name: str = "speeds_rpm") -> np.ndarray:
                 if len(parts) != 3:
                     raise ValueError
                 a, b, c = parts
-                if not (np.isfinite([a, b, c]).all() and c > 0 and b >= a):
-                    raise ParameterError(f"{name}: expected start:stop:step with step > 0 and stop >= start, found {t!r}")
-                vals = np.arange(a, b + 0.5 * c, c)
+                if not (np.isfinite([a, b, c]).all() and c > 0):
+                    raise ParameterError(f"{name}: expected start:stop:step with step > 0 (stop below start: a "
+                                         f"descending list), found {t!r}")
+                vals = np.arange(a, b + 0.5 * c, c) if b >= a else np.arange(a, b - 0.5 * c, -c)
             else:
                 vals = np.array([float(x) for x in t.split(",") if x.strip()])
         except ValueError:

@@ -142,9 +142,29 @@ def test_gears_that_cannot_mesh_name_the_centre_distance(tmp_path):
 def test_speed_parsing_and_bad_speeds():
     np.testing.assert_allclose(parse_speeds("500:6000:250")[[0, -1]], [500, 6000])
     assert len(parse_speeds("500:6000:250")) == 23
-    for bad in ("0,1000", "1000:500:100", "abc", "-5"):
+    for bad in ("0,1000", "1000:500:-100", "1000:500:0", "abc", "-5"):
         with pytest.raises(ParameterError, match="speeds"):
             parse_speeds(bad)
+    # descending lists are accepted (issue #13 item 6): stop below start counts down, stop included
+    np.testing.assert_allclose(parse_speeds("1000:500:100"), [1000, 900, 800, 700, 600, 500])
+    np.testing.assert_allclose(parse_speeds("2000,1000"), [2000, 1000])
+
+
+def test_descending_speed_list_sweeps_the_same_steady_states():
+    """Each constant speed is its own steady state: a descending list gives the same mesh lines,
+    listed ascending, as the ascending one (to the last bit: the same batched integration)."""
+    from simrigs import two_shaft
+
+    from emacorr.sim.model import assemble, reduce
+    from emacorr.sim.simulate import RunOptions
+    from emacorr.sim.sweep import sweep
+
+    ms = reduce(assemble(two_shaft(n_nodes=5, casing_freqs=(700.0,), bow=0.0)), 8000.0)
+    opt = RunOptions(record_revolutions=1, max_runin_revolutions=4)
+    up = sweep(ms, parse_speeds("1000:2000:1000"), opt, workers=1)
+    down = sweep(ms, parse_speeds("2000:1000:1000"), opt, workers=1)
+    np.testing.assert_array_equal(down.speeds_rpm, [1000.0, 2000.0])
+    np.testing.assert_array_equal(down.mesh_amplitude(1), up.mesh_amplitude(1))
 
 
 def _syn_config(tmp_path):
