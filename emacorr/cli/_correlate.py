@@ -33,7 +33,7 @@ def add_parser(sub) -> None:
     p.add_argument("--out", metavar="DIR", help="write table2.{csv,md,tex,html}, mac.png, frequencies.png and "
                    "pair_XX.png shape pictures here")
     p.add_argument("--gif", action="store_true", help="with --out: also an animated GIF per pair")
-    p.add_argument("--max-pictures", type=int, default=12, metavar="N", help="shape pictures for at most N pairs")
+    p.add_argument("--max-pictures", type=int, default=12, metavar="N", help="shape pictures for at most N pairs (default 12)")
     p.add_argument("--json", action="store_true", help="print ONE JSON object with the pairs on stdout")
     p.set_defaults(func=run)
 
@@ -56,6 +56,9 @@ def add_input_options(p) -> None:
                    help="rigid best fit of the test frame onto the FE frame from >= 3 node pairs "
                    "(test node id : FE node id, comma-separated), when the two frames differ")
     p.add_argument("--fe-max-hz", type=float, default=3000.0, help="band top for --fe housing (default 3000 Hz)")
+    p.add_argument("--complex-shapes", action="store_true",
+                   help="MAC of complex test shapes as they are (from 'emacorr fit --complex-shapes --out'); "
+                   "default: the real normal-mode approximation of complex shapes, as for the API")
 
 
 def parse_node_pairs(text: str) -> tuple[list[int], list[int]]:
@@ -90,14 +93,10 @@ def _read_modes(path: str, what: str):
     return c.modes, c.geometry
 
 
-def _read_geometry(path: str, what: str):
-    from .. import read
-    from ..errors import FileFormatError
+def _read_geometry(path: str, what: str, option: str, modes):
+    from ._common import read_geometry
 
-    c = read(path)
-    if c.geometry is None or c.geometry.n_nodes == 0:
-        raise FileFormatError(f"{path}: expected {what} geometry (UFF 15/2411 nodes), found none in the file")
-    return c.geometry
+    return read_geometry(path, option=option, nodes=modes.dofs.unique_nodes(), what=f"{what} modes").geometry
 
 
 def load_fe(spec: str, max_hz: float):
@@ -116,9 +115,9 @@ def load_inputs(args):
     test, tgeom = _read_modes(args.test, "test")
     fe, fgeom = load_fe(args.fe, args.fe_max_hz)
     if args.test_geometry:
-        tgeom = _read_geometry(args.test_geometry, "test")
+        tgeom = _read_geometry(args.test_geometry, "test", "--test-geometry", test)
     if args.fe_geometry:
-        fgeom = _read_geometry(args.fe_geometry, "FE")
+        fgeom = _read_geometry(args.fe_geometry, "FE", "--fe-geometry", fe)
     return test, tgeom, fe, fgeom
 
 
@@ -147,20 +146,31 @@ def run_correlation(args, test, tgeom, fe, fgeom):
         raise ParameterError(f"--freq-weight: expected a finite value >= 0, found {fw}")
     if not (math.isfinite(am) and am >= 0):
         raise ParameterError(f"--ambiguity-margin: expected a finite value >= 0, found {am}")
+    shapes = "complex" if getattr(args, "complex_shapes", False) else "real"
+    if shapes == "complex" and not test.is_complex:
+        from ._common import warn
+
+        warn(f"--complex-shapes: {args.test} holds real shapes (write complex ones with 'emacorr fit "
+             f"--complex-shapes --out'); the MAC is of real shapes")
     return correlate(test, fe, test_geometry=tgeom if spatial else None, fe_geometry=fgeom if spatial else None,
-                     min_mac=args.min_mac, freq_window_pct=args.freq_window_pct, freq_weight=fw,
+                     min_mac=args.min_mac, freq_window_pct=args.freq_window_pct, shapes=shapes, freq_weight=fw,
                      ambiguity_margin=am, **opts)
 
 
-def write_outputs(out_dir: Path, c, tgeom, fgeom, *, gif: bool = False, max_pictures: int = 12) -> list[Path]:
-    """Table 2 in four formats, the MAC and frequency plots, shape pictures per pair."""
+def write_outputs(out_dir: Path, c, tgeom, fgeom, *, gif: bool = False, max_pictures: int = 12,
+                  max_pictures_option: str = "--max-pictures") -> list[Path]:
+    """Table 2 in four formats, the MAC and frequency plots, shape pictures per pair.
+
+    A cap on the pictures is said in one warning naming ``max_pictures_option`` (the study
+    passes its key)."""
     import numpy as np
 
     from ..correlate.mac import modal_scale_factor
     from ..report.correlation_plots import plot_frequencies, plot_mac, save_figure
     from ..report.tables import write_tables
 
-    written = list(write_tables(c.table2(), out_dir, "table2", title="Natural frequencies: test against FE").values())
+    written = list(write_tables(c.table2(), out_dir, "table2",
+                                title=f"Natural frequencies: test against FE; {c.mac_label}").values())
     p = c.pairing
     ax = plot_mac(c.mac, test_hz=c.test.frequency_hz, fe_hz=c.fe.frequency_hz,
                   pairs=list(zip(p.test_index.tolist(), p.fe_index.tolist())))
@@ -180,6 +190,11 @@ def write_outputs(out_dir: Path, c, tgeom, fgeom, *, gif: bool = False, max_pict
     a = np.asarray(c.test.shapes)[:, p.test_index]
     b = np.asarray(c.fe_at_test.shapes)[:, p.fe_index]
     signs = np.sign(np.real(modal_scale_factor(a, b))) if len(p) else np.zeros(0)
+    if len(p) > max_pictures:
+        from ._common import warn
+
+        warn(f"{max_pictures_option} {max_pictures}: shape pictures for the first {max_pictures} of {len(p)} pairs; "
+             f"all {len(p)} are in table2.csv")
     for k in range(min(len(p), max_pictures)):
         i, j = int(p.test_index[k]), int(p.fe_index[k])
         s = float(signs[k]) or 1.0

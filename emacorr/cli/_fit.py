@@ -1,15 +1,22 @@
 """``emacorr fit FRF_FILE [--geometry FILE] --band F_LO F_HI [--max-order N] [--modes F1,F2,...] [--out modes.uff] [--plot DIR] [--json]``.
 
-pLSCF over orders 2..N, stabilization, automatic pole selection (or the poles
+pLSCF over orders 2..N (N from the data unless given), stabilization, automatic pole selection (or the poles
 nearest to ``--modes``), LSFD shapes with residuals, quality indicators.
 ``--out`` writes the real (normal-mode) approximation as UFF 55 (unit modal
 mass when a driving point exists), with the geometry when ``--geometry`` is
-given.  ``--plot DIR`` writes ``stabilization.png``, ``cmif.png``,
+given; with ``--complex-shapes`` the complex shapes instead (UFF 55 complex), for
+``emacorr correlate --complex-shapes``.  ``--plot DIR`` writes ``stabilization.png``, ``cmif.png``,
 ``frf_overlay.png`` (and ``coherence.png`` when the FRFs carry coherence).
 ``--json`` prints ONE object::
 
-    {"modes": [{"frequency_hz", "damping_ratio", "mpc", "mcf"}, ...],
-     "reconstruction_error", "elapsed_s", "written": [paths]}
+    {"modes": [{"frequency_hz", "damping_ratio", "mpc", "mcf", "mpd_deg", "confidence", "n_orders",
+                "onset_order", "share"}, ...],
+     "reconstruction_error", "elapsed_s", "order_range": {"min_order", "max_order", "step",
+     "n_modes_estimate", "source", "raised", "reason"}, "band_hz", "fit_band_hz",
+     "rejected_columns": [{"frequency_hz", "damping_ratio", "n_orders", "onset_order", "share",
+     "reason", "detail"}, ...], "warnings": [...], "written": [paths]}
+
+Without ``--max-order`` the orders are chosen from the data (one stderr line says which and why).
 
 Every file written is listed on stderr (``emacorr: wrote PATH (SIZE)``) and in ``"written"``.
 """
@@ -18,10 +25,14 @@ from __future__ import annotations
 
 import contextlib
 import logging
+import sys
 
 __all__ = ["add_parser", "run"]
 
 log = logging.getLogger("emacorr")
+
+#: what ``--out`` of ``fit`` (and ``select``) takes: mode shapes as UFF 55 or CSV
+MODE_FILE_SUFFIXES = {".uff": "universal file, UFF 55", ".unv": "universal file, UFF 55", ".csv": "CSV table"}
 
 
 def add_parser(subparsers) -> None:
@@ -34,28 +45,40 @@ def add_parser(subparsers) -> None:
     p.add_argument("frf_file", metavar="FRF_FILE", help="file holding the FRFs (UFF 58/58b, CSV ...)")
     p.add_argument("--geometry", default=None, metavar="FILE", help="geometry file (merged; written with --out)")
     p.add_argument("--band", nargs=2, type=float, required=True, metavar=("F_LO", "F_HI"), help="band in Hz")
-    p.add_argument("--max-order", type=int, default=40, help="highest model order (default 40)")
+    p.add_argument("--max-order", type=int, default=None,
+                   help="highest model order (default: chosen from the data, see docs/ema.md)")
     p.add_argument("--min-order", type=int, default=2, help="lowest model order (default 2)")
     p.add_argument("--modes", default=None, metavar="F1,F2,...", help="pick the poles nearest these frequencies (Hz)")
     p.add_argument("--freq-tol", type=float, default=0.01, help="stability tolerance in frequency (default 0.01)")
     p.add_argument("--damp-tol", type=float, default=0.05, help="stability tolerance in damping (default 0.05)")
     p.add_argument("--vec-tol", type=float, default=0.02, help="stability tolerance 1-MAC of participation (0.02)")
     p.add_argument("--out", default=None, metavar="FILE", help="write modes as UFF 55 (.uff/.unv) or CSV")
+    p.add_argument("--complex-shapes", action="store_true",
+                   help="--out writes the complex shapes (UFF 55 complex) instead of their real normal-mode approximation")
     p.add_argument("--plot", default=None, metavar="DIR", help="write the stabilization, CMIF and FRF overlay PNGs")
     p.add_argument("--json", action="store_true", help="print ONE JSON object on stdout")
     p.set_defaults(func=run)
 
 
 def run(args) -> int:
-    from ..errors import ParameterError
-    from ..io import read_many
-    from ._common import emit_json, parse_float_list, report_written
+    import numpy as np
 
-    paths = [args.frf_file] + ([args.geometry] if args.geometry else [])
-    c = read_many(paths)
+    from ..errors import ParameterError
+    from ..io import merge_contents, read
+    from ._common import check_geometry, check_out_file, emit_json, parse_float_list, read_geometry, report_written
+
+    # every input and output checked before the (long) fit
+    check_out_file(args.out, option="--out", suffixes=MODE_FILE_SUFFIXES)
+    c = read(args.frf_file)
     if c.frf is None:
         hint = " (time data: run 'emacorr frf' first)" if c.time is not None else ""
-        raise ParameterError(f"{args.frf_file}: holds no FRFs{hint}")
+        raise ParameterError(f"FRF_FILE {args.frf_file}: holds no FRFs{hint}")
+    if args.geometry:
+        nodes = np.concatenate([c.frf.responses.unique_nodes(), c.frf.references.unique_nodes()])
+        g = read_geometry(args.geometry, option="--geometry")
+        own = c.geometry.merge(g.geometry) if c.geometry is not None and c.geometry.n_nodes else g.geometry
+        check_geometry(own, nodes, option="--geometry", path=args.geometry, what="FRFs")
+        c = merge_contents([c, g])
     from ..ema import fit
 
     modes_hz = parse_float_list(args.modes, name="--modes") if args.modes else None
@@ -85,14 +108,18 @@ def run(args) -> int:
             with contextlib.suppress(OSError):
                 plot_dir.rmdir()
         raise
+    op = r.order_plan  # fit's warnings (order ceiling) reached stderr through the EmacorrWarning hook
+    if not getattr(args, "quiet", False):
+        print(f"emacorr: model orders {op.min_order}..{op.max_order} ({op.source}: {op.reason})", file=sys.stderr)
     files = []
     if plot_dir is not None:
         files += _plots(r, plot_dir)
     if args.out:
         from ..io import write
 
-        write(args.out, modes=r.normal_modes, geometry=c.geometry)
-        log.info("%s: %d modes, %s", args.out, len(r.modes), r.normal_modes.scaling)
+        modes = r.modes if args.complex_shapes else r.normal_modes
+        write(args.out, modes=modes, geometry=c.geometry)
+        log.info("%s: %d %s modes, %s", args.out, len(modes), "complex" if modes.is_complex else "real", modes.scaling)
         files.append(args.out)
     summary = r.summary()
     summary["written"] = report_written(args, files)
@@ -109,15 +136,17 @@ def run(args) -> int:
 
 def _plots(r, folder) -> list:
     from .._atomic import atomic_path
-    from ..report.ema_plots import plot_cmif, plot_coherence, plot_frf_overlay, plot_stabilization
+    from ..report.ema_plots import frf_unit, plot_cmif, plot_coherence, plot_frf_overlay, plot_stabilization
     from ._common import ensure_out_dir
 
     out = ensure_out_dir(folder)
     band = r.band_frf
     figs = {
         "stabilization.png": plot_stabilization(r.stabilization, frequency_hz=band.frequency_hz, curve=r.cmif[0],
-                                                selected_hz=r.modes.frequency_hz),
-        "cmif.png": plot_cmif(band.frequency_hz, r.cmif, selected_hz=r.modes.frequency_hz),
+                                                selected_hz=r.modes.frequency_hz, rejected=r.rejected,
+                                                band_hz=(band.frequency_hz[0], band.frequency_hz[-1]),
+                                                unit=frf_unit(band.kind)),
+        "cmif.png": plot_cmif(band.frequency_hz, r.cmif, selected_hz=r.modes.frequency_hz, unit=frf_unit(band.kind)),
         "frf_overlay.png": plot_frf_overlay(band, r.synthesised),
     }
     if band.coherence is not None:

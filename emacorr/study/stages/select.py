@@ -1,10 +1,11 @@
 """Stage ``select``: the reduced casing mode set for the simulator (``emacorr select``).
 
 Library calls: :func:`emacorr.select.choose_modes` on the FE modes of the ``fe`` entry and the
-pairs of the ``correlate`` entry (rule "paired", no second FE solve, no second correlation);
+pairs of the ``correlate`` entry (rule "paired", no second FE solve, no second correlation) -- or,
+when the optional ``update`` stage ran, on the updated model's modes and pairs from its entry;
 with ``truncation`` (or rule "dominant" / "modes") one reference sweep split by casing mode,
-:func:`emacorr.sim.dominance.modal_contributions` (the study's housing solved to the rig's
-automatic casing band, the ``[simulate]`` rig, speeds and revolutions), then
+:func:`emacorr.sim.dominance.modal_contributions` (the study's -- or the updated -- housing solved
+to the rig's automatic casing band, the ``[simulate]`` rig, speeds and revolutions), then
 :func:`~emacorr.sim.dominance.smallest_set` / :func:`~emacorr.sim.dominance.set_report`.
 Entry: ``reduced.npz``, ``reduced_modes.uff`` (UFF 55 + FE nodes, exported), ``selection.csv``,
 ``left_out.csv``; with truncation also ``truncation.csv``.
@@ -91,7 +92,13 @@ def _reference(ctx, fe):
     spec = _spec(study)
     speeds = _speeds(study, spec)
     opts = spec.run if s["revolutions"] is None else replace(spec.run, record_revolutions=s["revolutions"])
-    hcfg = housing_config(study)
+    src = ctx.upstream.get("update")
+    if src is not None:
+        from ...fe import load_config
+
+        hcfg = load_config(src.path("updated_housing.toml"))
+    else:
+        hcfg = housing_config(study)
     where = study.where("select", "truncation" if study.options["select"]["rule"] == "paired" else "rule")
     with study_error(where):
         modes = solve_band(build_housing(hcfg), 0.0, casing_band_hz(spec, speeds))
@@ -115,9 +122,11 @@ def run(ctx) -> dict:
     study = ctx.study
     o = ctx.options("select")
     min_mac = study.options["correlate"]["min_mac"] if o["min_mac"] is None else o["min_mac"]
-    a = load_arrays(ctx.entry("fe").path("fe.npz"))
+    # with an [update] section the reduced set comes from the updated model (its modes and pairs)
+    src = ctx.upstream.get("update")
+    a = load_arrays((src or ctx.entry("fe")).path("fe.npz"))
     fe, fgeom = unpack_modes(a), unpack_geometry(a)
-    pairing = load_pairing(ctx.entry("correlate"))
+    pairing = load_pairing(src or ctx.entry("correlate"))
     with study_error(study.where("select", "bearing_dofs")):
         sel = choose_modes(fe, pairing, freq_tol_pct=o["freq_tol_pct"], min_mac=min_mac, bearing_dofs=_bearing(study),
                            min_flex_fraction=o["min_flex_fraction"])
@@ -224,4 +233,4 @@ def report(entry, study, entries) -> list:
 
 STAGE = Stage(name="select", title="Reduced mode set", sections={"select": SELECT}, depends=("fe", "correlate"),
               run=run, check=check, report=report, exports={"reduced_modes.uff": "reduced_modes.uff"},
-              extra_key=_extra_key)
+              optional_depends=("update",), extra_key=_extra_key)
