@@ -53,10 +53,11 @@ def run(args) -> int:
                                  f"{args.speed_rpm!r}")
         speeds = speeds[0] if len(speeds) == 1 else speeds
     overlay = parse_float_list(args.overlay_speeds, name="--overlay-speeds") if args.overlay_speeds else None
+    orders = parse_orders(args.orders, name="--orders") if args.orders else None
     out = ensure_out_dir(args.out, option="--out") if args.out else None
     pred = read_predicted(args.predicted)
-    if args.orders:
-        orders = parse_orders(args.orders, name="--orders")
+    if orders is not None:
+        pass
     elif len(pred.mesh_orders):
         orders = tuple(float(k * pred.mesh_orders[0]) for k in (1, 2, 3))
     else:

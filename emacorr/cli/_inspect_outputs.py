@@ -31,6 +31,8 @@ _TABLES = (
      "simulated casing acceleration at the mesh orders per speed and sensor (emacorr simulate --out)"),
     (("speed_rpm", "sensor", "frequency_hz"), "sim-spectra",
      "simulated casing acceleration spectra per speed and sensor (emacorr simulate --out)"),
+    (("sensor", "order", "speed_rpm"), "operating-comparison",
+     "measured against predicted order amplitudes per sensor, order and speed (emacorr compare --out)"),
     (("Test mode",), "table2", "Table 2, test against FE natural frequencies and MAC (emacorr correlate --out)"),
 )
 

@@ -104,6 +104,10 @@ def test_compare_writes_table_and_pictures(simdir, capsys, tmp_path):
     assert any(n.startswith("overlay_") for n in names)
     assert err.count("emacorr: wrote") == len(obj["written"])
     assert "no colour map" in err  # the simulator's records differ in sample rate (steps per revolution)
+    assert main(["inspect", str(out / "comparison.csv")]) == 0
+    assert "emacorr compare --out" in capsys.readouterr().out
+    rc = main(["compare", "--measured", str(simdir / TIME_FILE), "--predicted", str(simdir), "--orders", "28,x"])
+    assert rc == 2 and "--orders: expected comma-separated orders" in capsys.readouterr().err
     md = (out / "comparison.md").read_text()
     assert "predicted 0.0 % above measured" in md or "predicted 0.0 % below measured" in md
 
