@@ -23,9 +23,9 @@ NUMBERS = json.loads((ROOT / "docs" / "data" / "study_numbers.json").read_text()
 QUOTES = [
     ("README.md", "{n_test_modes} identified test modes in 400-3000 Hz against {n_fe_modes} FE modes; a Table 2 of "
                   "{n_pairs} pairs (`table2.md`: first row `{table2_first_row}`); a reduced set of {n_selected} of "
-                  "the {n_fe_modes} FE modes paired within 5 %; and a sweep whose mesh-frequency response peaks at "
-                  "{peak_acc_top_rpm} rpm (top sensor, {peak_acc_top_m_s2} m/s^2) and {peak_acc_end_rpm} rpm (end "
-                  "sensor, {peak_acc_end_m_s2} m/s^2)"),
+                  "the {n_fe_modes} FE modes paired within 5 %,"),
+    ("README.md", "response peaks at {peak_acc_top_rpm} rpm (top sensor, {peak_acc_top_m_s2} m/s^2) and "
+                  "{peak_acc_end_rpm} rpm (end sensor, {peak_acc_end_m_s2} m/s^2)"),
     ("docs/study.md", "pLSCF orders 2-90): {n_test_modes} modes, FRF reconstruction error {reconstruction_error_pct} %."),
     ("docs/study.md", "12.5 mm mesh, {fe_nodes} nodes, {fe_elements} elements, clamped base) has {n_fe_modes} modes in "
                       "0-3000 Hz"),
