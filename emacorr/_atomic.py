@@ -36,6 +36,8 @@ def atomic_path(path: str | os.PathLike, *, suffix: str | None = None) -> Iterat
     folder = target.parent if str(target.parent) else Path(".")
     if not folder.exists():
         raise EmacorrFileError(f"{target}: folder {folder} does not exist")
+    if target.is_dir():
+        raise EmacorrFileError(f"{target}: is a folder; expected a file name (such as {target / 'out'}{target.suffix})")
     fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=suffix if suffix is not None else target.suffix, dir=folder)
     os.close(fd)
     tmp_path = Path(tmp)

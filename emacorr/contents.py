@@ -50,9 +50,17 @@ class FileContents:
 
         def frf_join(a: FRFSet, b: FRFSet) -> FRFSet:
             try:
-                return FRFSet.concat_responses([a, b])
+                out = FRFSet.concat_responses([a, b])
             except DimensionError as exc:
                 raise DimensionError(f"cannot merge FRFs of {self.sources} and {other.sources}: {exc}") from exc
+            twice = sorted(set(a.responses.labels()) & set(b.responses.labels()))
+            if twice:
+                raise DimensionError(
+                    f"cannot merge FRFs of {self.sources} and {other.sources}: both hold response "
+                    f"{', '.join(twice[:5])}{' ...' if len(twice) > 5 else ''} for the same references "
+                    f"{', '.join(a.references.labels())} (the merged set would hold the same FRF twice; files without "
+                    "DOFs, such as one-complex-per-line text, are all numbered alike: convert them one at a time)")
+            return out
 
         def time_join(a: TimeSet, b: TimeSet) -> TimeSet:
             return TimeSet.stack([a, b])

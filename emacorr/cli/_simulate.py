@@ -36,7 +36,7 @@ def run(args) -> int:
     from dataclasses import replace
 
     from ..errors import DimensionError, ParameterError
-    from ..sim.config import build_rig, load_rig, parse_speeds
+    from ..sim.config import build_rig, casing_band_hz, load_rig, parse_speeds
     from ..sim.model import assemble, reduce
     from ..sim.sweep import sweep
     from ._common import emit_json, ensure_out_dir, report_written
@@ -92,6 +92,8 @@ def run(args) -> int:
             log.info("refining the resonance peaks")
             peaks = refine_peaks(msys, res, opts, workers=workers)
         out = sweep_summary(res, msys, time.perf_counter() - t0, dynamic_factor=df, peaks=[p.to_dict() for p in peaks])
+        if modes is None and spec.raw.get("casing", {}).get("source", "fe") == "fe":
+            out["casing_band_hz"] = [0.0, casing_band_hz(spec, speeds)]
         out["written"] = written
         emit_json(out)
     else:

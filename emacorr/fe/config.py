@@ -28,6 +28,8 @@ __all__ = ["WALLS", "HousingConfig", "LumpedMass", "Rib", "Sensor", "default_con
 #: wall names: top/bottom (z = H / 0), sides (y = -W/2 / +W/2), ends (x = -L/2 / +L/2)
 WALLS = ("top", "bottom", "side_y-", "side_y+", "end_x-", "end_x+")
 BOLT_EDGES = ("x-", "x+", "y-", "y+")
+# the largest plate mesh the housing builder accepts (about 1.2 million DOFs: a few GB in the eigen-solution)
+MAX_MESH_NODES = 200_000
 MOUNTINGS = ("clamped", "springs", "free")
 
 
@@ -214,7 +216,26 @@ class HousingConfig:
         for m in self.masses:
             if not (math.isfinite(m.mass_kg) and m.mass_kg >= 0):
                 raise ParameterError(f"HousingConfig.masses[{m.name!r}]: mass_kg expected >= 0, found {m.mass_kg!r}")
+        self._check_size()
         self._check_bores()
+
+    def _check_size(self) -> None:
+        """Refuse a mesh too large to solve on a workstation before meshing it (a unit slip, mm
+        typed as m, or an element size far below the plate thickness)."""
+        area = 2.0 * (self.length_x_m * self.width_y_m + self.length_x_m * self.height_z_m
+                      + self.width_y_m * self.height_z_m)
+        nodes = area / self.element_size_m**2
+        smallest = min(self.length_x_m, self.width_y_m, self.height_z_m)
+        if self.element_size_m > smallest / 2:
+            raise ParameterError(
+                f"{_where('element_size_m')}: expected at most half the smallest box dimension ({smallest / 2:g} m: "
+                f"two elements across the {smallest:g} m wall), found {self.element_size_m:g} m")
+        if nodes > MAX_MESH_NODES:
+            raise ParameterError(
+                f"{_where('element_size_m')} = {self.element_size_m:g} m on a box of "
+                f"{self.length_x_m:g} x {self.width_y_m:g} x {self.height_z_m:g} m ({area:.4g} m^2 of walls) makes about "
+                f"{nodes:.3g} nodes ({6 * nodes:.3g} DOFs); expected at most {MAX_MESH_NODES:,} nodes. Lengths are in "
+                f"metres (a housing of 250 mm is length_x_m = 0.25); use a larger element size for a large box")
 
     def _check_bores(self) -> None:
         """The bores and their square bosses must fit in the end wall."""

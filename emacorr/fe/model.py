@@ -280,6 +280,7 @@ def build_housing(cfg: HousingConfig | None = None) -> FEModel:
             pm_mass.append(np.full(len(ring), cfg.bearing_mass_kg / len(ring)))
     for lm in cfg.masses:
         d = np.linalg.norm(xyz[:n_mesh] - np.asarray(lm.xyz_m)[None, :], axis=1)
+        _check_snap(d, cfg, f"[[masses]] {lm.name!r}", lm.xyz_m)
         pm_rows.append(np.array([int(np.argmin(d))]))
         pm_mass.append(np.array([lm.mass_kg]))
     if pm_rows:
@@ -322,6 +323,7 @@ def build_housing(cfg: HousingConfig | None = None) -> FEModel:
     sensors = {}
     for s in cfg.sensors:
         d = np.linalg.norm(xyz[:n_mesh] - np.asarray(s.xyz_m)[None, :], axis=1)
+        _check_snap(d, cfg, f"[[sensors]] {s.name!r}", s.xyz_m)
         sensors[s.name] = int(node_ids[int(np.argmin(d))])
     geometry = Geometry(node_ids, xyz, elements=tuple(blocks), name=cfg.name)
     return FEModel(
@@ -376,3 +378,15 @@ def model_from_arrays(xyz_m, *, quads=None, thickness_m=None, beams=None, beam_s
     return FEModel(K=K, M=M, dofs=_node_dofs(node_ids), geometry=Geometry(node_ids, xyz, elements=tuple(blocks), name=name),
                    boundary=Boundary("custom" if len(fixed) else "free", fixed), shell_thickness_m=thick,
                    beam_sections=secs, material=(E, nu, rho), name=name)
+
+
+def _check_snap(dist_m: np.ndarray, cfg, what: str, xyz_m) -> None:
+    """A point placed at the nearest mesh node must lie on the housing: within two element sizes
+    of a node (a point on a wall is within about 0.7 of one)."""
+    tol = 2.0 * cfg.element_size_m
+    d = float(np.min(dist_m))
+    if d > tol:
+        src = getattr(cfg, "source", "") or "housing configuration"
+        raise ParameterError(
+            f"{src}: {what} xyz_m = {tuple(float(x) for x in xyz_m)}: expected a point on the housing (within "
+            f"{tol * 1e3:.4g} mm, two element sizes, of a mesh node), found the nearest node {d * 1e3:.4g} mm away")

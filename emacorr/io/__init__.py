@@ -170,7 +170,21 @@ def read_many(paths: Sequence[str | os.PathLike], **options) -> FileContents:
         paths = [paths]
     if not paths:
         raise ParameterError("read_many: expected at least one path, found none")
-    return merge_contents([read(p, **options) for p in paths])
+    text_only = {k: options[k] for k in _TEXT_OPTIONS if k in options}
+    if not text_only or "format" in options:
+        return merge_contents([read(p, **options) for p in paths])
+    # the options of the one-complex-per-line text files go to those files only, so that a text
+    # file's line spacing can be given beside its geometry file (a universal file takes no options)
+    rest = {k: v for k, v in options.items() if k not in text_only}
+    parts = []
+    for p in paths:
+        is_text = Path(p).is_file() and sniff_format(p) == "text"
+        parts.append(read(p, **rest, **(text_only if is_text else {})))
+    return merge_contents(parts)
+
+
+#: the options that only the plain one-complex-per-line text reader takes
+_TEXT_OPTIONS = ("df_hz", "frequency_hz", "response", "reference")
 
 
 def merge_contents(parts: Sequence[FileContents]) -> FileContents:

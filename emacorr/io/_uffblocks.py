@@ -86,7 +86,7 @@ class Layout58b:
                 return x, flat[:, k].astype(np.float64)
             if per == 2 and w == 8 and flat.dtype.isnative:
                 return x, flat.view(np.complex128).reshape(-1)
-            return x, flat[:, k].astype(np.float64) + 1j * flat[:, k + 1]
+            return x, _complex(flat[:, k], flat[:, k + 1])
         fields = [("x", f"{self.order}f{self.x_bytes}")] if self.x_bytes else []
         fields.append(("re", f"{self.order}f{self.y_bytes}"))
         if self.complex:
@@ -95,7 +95,7 @@ class Layout58b:
         x = rec["x"].astype(np.float64) if self.x_bytes else None
         y = rec["re"].astype(np.float64)
         if self.complex:
-            y = y + 1j * rec["im"]
+            y = _complex(y, rec["im"])
         return x, y
 
 
@@ -409,3 +409,12 @@ def fix_text(raw: bytes, *, fix_d: bool = True) -> tuple[str, bool]:
     if fix_d and ("D" in text or "d" in text):
         text = _D_NUMBER.sub(r"\1E\2", text)
     return text, latin
+
+
+def _complex(re, im) -> np.ndarray:
+    """complex128 from real and imaginary parts without arithmetic (``re + 1j * im`` turns an
+    infinite part of a damaged record into NaN with a RuntimeWarning; the finiteness check names it)."""
+    out = np.empty(len(re), np.complex128)
+    out.real = re
+    out.imag = im
+    return out

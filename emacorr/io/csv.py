@@ -136,6 +136,15 @@ def _geometry_section(g: Geometry) -> str:
             EmacorrWarning,
             stacklevel=4,
         )
+    lost = [f"{n} {what}" for n, what in ((sum(len(b) for b in g.elements), "elements"),
+                                           (len(g.trace_lines), "trace lines")) if n]
+    if lost:
+        warnings.warn(
+            f"write csv: the geometry's {' and '.join(lost)} are not written to CSV (it holds node coordinates only); "
+            "use UFF (2412 elements, 82 trace lines) to keep them",
+            EmacorrWarning,
+            stacklevel=4,
+        )
     head = "# emacorr geometry\n"
     return head + "node,x_m,y_m,z_m\n" + _table(np.column_stack([g.node_ids, g.xyz_m]))
 

@@ -224,7 +224,8 @@ def _casing(spec: RigSpec, bores: list[str], casing_modes=None, speeds_rpm=None,
     model = build_housing(housing if housing is not None else load_config(hpath))
     if casing_modes is None:
         f_hi = casing_band_hz(spec, speeds_rpm)
-        with _where(f"{src}: casing.f_hi_hz = {f_hi:g}"):
+        how = "" if c.get("f_hi_hz", "auto") != "auto" else ' Hz ("auto"; set casing.f_hi_hz to a number in Hz to choose the band)'
+        with _where(f"{src}: casing.f_hi_hz = {f_hi:g}{how}"):
             modes = solve_band(model, 0.0, f_hi)
     else:
         modes = casing_modes
@@ -338,7 +339,11 @@ def casing_band_hz(spec: RigSpec, speeds_rpm=None) -> float:
     """Upper end of the FE casing band: ``[casing] f_hi_hz`` when a number; ``"auto"`` (the default):
     ``band_margin`` x the highest excited frequency, ``band_harmonics`` (default 2) x the highest
     mesh order x the highest speed / 60 (default margin 1.25: the modes just above the band are
-    then at least 1.25 x the highest line, where the residual flexibility represents them)."""
+    then at least 1.25 x the highest line, where the residual flexibility represents them), and never
+    below ``band_min_hz`` (default 3000 Hz, the paper's 0-3 kHz FE set), so a low-speed run keeps the
+    housing's first modes.  With "auto" the band follows the highest speed of the list: results at one
+    speed then depend on the list only through the casing modes kept (the residual flexibility holds
+    the rest; JSON ``casing_band_hz`` says which band was used)."""
     c = spec.raw.get("casing", {})
     where = f"{spec.source}: casing"
     v = c.get("f_hi_hz", "auto")
@@ -351,7 +356,10 @@ def casing_band_hz(spec: RigSpec, speeds_rpm=None) -> float:
     margin = _float(c, "band_margin", where, 1.25)
     if not margin >= 1.0:
         raise ParameterError(f"{where}.band_margin: expected >= 1, found {margin:g}")
-    return float(margin * k * max(mesh_orders_of(spec.raw)) * rpm / 60.0)
+    floor = _float(c, "band_min_hz", where, 3000.0)
+    if not floor > 0.0:
+        raise ParameterError(f"{where}.band_min_hz: expected > 0 Hz, found {floor:g}")
+    return float(max(floor, margin * k * max(mesh_orders_of(spec.raw)) * rpm / 60.0))
 
 
 def _gear_keys(msg: str, i: int) -> str:

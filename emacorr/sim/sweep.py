@@ -13,13 +13,14 @@ from __future__ import annotations
 
 import itertools
 import time
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
 from .._blas import blas_threads
 from .._progress import progress
-from ..errors import MissingDependencyError, ParameterError
+from ..errors import EmacorrWarning, MissingDependencyError, ParameterError
 from .integrate import plan_steps, speed_eigenvalues
 from .simulate import RunOptions, SimulationResult, dynamic_factor, run_batch
 from .system import LinearSystem
@@ -175,4 +176,21 @@ def sweep(msys: LinearSystem, speeds_rpm, options: RunOptions = RunOptions(), *,
         with ProcessPoolExecutor(max_workers=min(workers, len(groups)), mp_context=_pool_context()) as ex:
             futs = [ex.submit(_worker, (msys, g, options, p)) for g, p in groups]
             parts = [f.result() for f in progress(futs, desc=f"sweep: {rpm.size} speeds", unit="group")]
-    return SweepResult(tuple(parts), time.perf_counter() - t0)
+    result = SweepResult(tuple(parts), time.perf_counter() - t0)
+    _warn_unsettled(result, options)
+    return result
+
+
+def _warn_unsettled(result: SweepResult, options: RunOptions) -> None:
+    """One warning naming the speeds whose run-in did not reach a periodic response."""
+    bad = [(float(r), int(g.runin_revolutions)) for g in result.groups for r, ok in zip(g.speeds_rpm, g.periodic) if not ok]
+    if not bad:
+        return
+    revs = max(n for _, n in bad)
+    speeds = ", ".join(f"{r:g}" for r, _ in bad[:12]) + (" ..." if len(bad) > 12 else "")
+    warnings.warn(
+        f"{len(bad)} of {result.speeds_rpm.size} speeds did not settle to a periodic response within the run-in "
+        f"(max_runin_revolutions = {options.max_runin_revolutions}; {revs} revolutions run, changes between periods above "
+        f"periodic_tolerance = {options.periodic_tolerance:g} or fewer than two system periods): {speeds} rpm; their "
+        f"amplitudes are of a transient ('periodic' false in the JSON). Raise [run] max_runin_revolutions (to at least "
+        f"2 x the system period for tooth counts with a long common period)", EmacorrWarning, stacklevel=2)

@@ -38,7 +38,7 @@ def _config(study):
 
     o = study.options["fe"]
     over = {} if o["element_size_m"] is None else {"element_size_m": float(o["element_size_m"])}
-    where = study.where("fe", "housing" if o["housing"] else "element_size_m")
+    where = study.where("fe", "element_size_m" if o["element_size_m"] is not None or not o["housing"] else "housing")
     with study_error(where):
         return load_config(o["housing"], **over)
 

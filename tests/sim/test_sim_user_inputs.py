@@ -1,0 +1,64 @@
+"""Inputs an outside review tried (2026-12-22): a low-speed run with the automatic casing band, a run-in
+too short for a periodic response, and housing sizes that cannot be meshed (unit slips)."""
+
+from __future__ import annotations
+
+import warnings
+
+import pytest
+from simrigs import two_shaft
+
+from emacorr.errors import EmacorrWarning, ParameterError
+from emacorr.fe import build_housing, load_config
+from emacorr.fe.config import Sensor
+from emacorr.sim.config import casing_band_hz, load_rig
+from emacorr.sim.model import assemble, reduce
+from emacorr.sim.simulate import RunOptions
+from emacorr.sim.sweep import sweep
+
+
+def test_auto_casing_band_keeps_the_papers_3_khz_at_low_speed_and_follows_the_top_speed():
+    spec = load_rig()  # the bundled NASA rig: f_hi_hz = "auto", 28 teeth, 2 harmonics, margin 1.25
+    # 500 rpm alone: 1.25 x 2 x 28 x 500/60 = 583 Hz would hold no housing mode (first at 674 Hz)
+    assert casing_band_hz(spec, [500.0]) == pytest.approx(3000.0)
+    # 6000 rpm: the 2nd mesh harmonic (5.6 kHz) with the 25 % margin
+    assert casing_band_hz(spec, [500.0, 6000.0]) == pytest.approx(1.25 * 2 * 28 * 6000 / 60)
+
+
+def test_a_run_in_too_short_to_settle_is_said_in_one_warning_naming_the_speeds():
+    ms = reduce(assemble(two_shaft(n_nodes=5)), 8000.0)
+    opts = RunOptions(record_revolutions=1, max_runin_revolutions=1, periodic_tolerance=1e-12)
+    with warnings.catch_warnings(record=True) as w:
+        warnings.simplefilter("always")
+        res = sweep(ms, [900.0, 1200.0], opts, workers=1)
+    assert not any(g.periodic.any() for g in res.groups)
+    msg = [str(x.message) for x in w if issubclass(x.category, EmacorrWarning) and "did not settle" in str(x.message)]
+    assert len(msg) == 1
+    assert "900, 1200 rpm" in msg[0] and "max_runin_revolutions" in msg[0] and "2 of 2 speeds" in msg[0]
+
+
+def test_settled_runs_give_no_such_warning():
+    ms = reduce(assemble(two_shaft(n_nodes=5)), 8000.0)
+    with warnings.catch_warnings(record=True) as w:
+        warnings.simplefilter("always")
+        res = sweep(ms, [900.0], RunOptions(record_revolutions=1, max_runin_revolutions=10, periodic_tolerance=0.05),
+                    workers=1)
+    assert res.groups[0].periodic.all()
+    assert not [x for x in w if "did not settle" in str(x.message)]
+
+
+def test_a_housing_in_millimetres_is_refused_before_meshing():
+    with pytest.raises(ParameterError, match=r"element_size_m.*nodes.*Lengths are in metres"):
+        load_config(length_x_m=250.0)  # 250 mm typed as 250 m: 1.7 million nodes
+    with pytest.raises(ParameterError, match=r"element_size_m.*at most 200,000 nodes"):
+        load_config(element_size_m=0.001)
+    with pytest.raises(ParameterError, match=r"element_size_m\): expected at most half the smallest box dimension"):
+        load_config(element_size_m=20.0)
+
+
+def test_a_sensor_off_the_housing_is_refused_not_snapped():
+    cfg = load_config(element_size_m=0.03)
+    far = cfg.with_(sensors=(Sensor("acc_far", (0.0, 0.06, 0.5)),))  # 28 cm above the top plate
+    with pytest.raises(ParameterError, match=r"\[\[sensors\]\] 'acc_far'.*expected a point on the housing.*mm away"):
+        build_housing(far)
+    build_housing(cfg)  # the bundled sensors lie on the walls
