@@ -9,7 +9,8 @@ of each record comes from, in this order:
    coast-down is cut into speed bins with ``bin_rpm=``;
 2. a speed **per record**: UFF 58 -- an ID line (records 1-5) holding ``NNNN rpm`` (for
    example ``speed 1500 rpm``); records of one speed form one record set, so one file may
-   hold a whole series of speeds.  HDF5 -- a group holding ``data`` with an attribute
+   hold a whole series of speeds (their DOFs as the records give them: a geometry's local
+   coordinate systems are applied only to files without speeds in the ID lines).  HDF5 -- a group holding ``data`` with an attribute
    ``speed_rpm``; every such group is one record;
 3. a speed **per file**: HDF5 root attribute ``speed_rpm``; CSV comment line
    ``# speed_rpm: 1500``; or ``speed_rpm=`` given by the caller (``--speed-rpm``).
@@ -71,7 +72,7 @@ def read_run(paths: str | os.PathLike | Sequence[str | os.PathLike], *, speed_rp
 
 def read_file(path: Path, *, speed_rpm=None, tacho=None, pulses_per_rev: int = 1,
               bin_rpm: float | None = None) -> list[OperatingRecord]:
-    """The records of one file: [(TimeSet, speed or None, speed source, source name)] -> records."""
+    """The :class:`OperatingRecord` s of one file (module docstring; ``bin_rpm`` cuts tachometer records)."""
     from ..io import sniff_format
 
     p = Path(path)
