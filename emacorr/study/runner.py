@@ -45,10 +45,13 @@ def plan(study: Study, until: str | None = None) -> list[Stage]:
 
 def _key(st: Stage, study: Study, entries: dict[str, Entry]) -> str:
     deps = list(entries) if st.depends == ("*",) else list(st.depends)
+    deps += [d for d in st.optional_depends if d in entries and d not in deps]
     missing = [d for d in deps if d not in entries]
     if missing:
         raise StudyError(f"stage {st.name} needs stage(s) {missing} first")  # pragma: no cover - registry order bug
     options = {sec: study.options[sec] for sec in st.sections}
+    if st.extra_key is not None:
+        options.update({f"extra:{k}": v for k, v in st.extra_key(study).items()})
     inputs = st.inputs(study) if st.inputs is not None else []
     return key_of(st.name, options, inputs, {d: entries[d].key for d in deps})
 

@@ -68,13 +68,16 @@ class Stage:
     """One stage of the study.
 
     ``sections``: study-file sections this stage reads, each a tuple of :class:`Option`.
-    ``depends``: stages whose entries ``run`` reads (their keys enter this stage's key).
+    ``depends``: stages whose entries ``run`` reads (their keys enter this stage's key);
+    ``optional_depends``: stages read when they ran (not skipped by ``applies``), whose keys then
+    enter this stage's key too.
     ``run(ctx) -> summary``; ``check(study)`` validates what needs the input files (before
     any stage runs); ``inputs(study)`` lists files read implicitly (bundled defaults) whose
     content enters the key; ``applies(study)`` is False when the stage has nothing to do for
     this study (skipped, not cached); ``report(entry, study, entries)`` -> list of
     :class:`emacorr.report.html.Section`; ``exports`` maps entry file names to names in the
-    output folder (copied after every run).
+    output folder (copied after every run); ``extra_key(study)`` returns options of other
+    sections that this study's run of the stage reads (they enter its key).
     """
 
     name: str
@@ -87,3 +90,5 @@ class Stage:
     applies: Callable[[Any], bool] | None = None
     report: Callable[..., list] | None = None
     exports: dict[str, str] = field(default_factory=dict)
+    extra_key: Callable[[Any], dict] | None = None  # other sections' options that enter the key for this study
+    optional_depends: tuple[str, ...] = ()
