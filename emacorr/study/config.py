@@ -49,6 +49,8 @@ def load_study(path: str | os.PathLike, *, check_inputs: bool = True) -> Study:
     from .stages import all_stages
 
     p = Path(path)
+    if p.is_dir():
+        raise StudyError(f"{p}: is a folder; expected a study file (TOML), e.g. {p / 'study.toml'}")
     if not p.is_file():
         raise StudyError(f"{p}: study file not found")
     try:

@@ -62,3 +62,11 @@ def test_a_sensor_off_the_housing_is_refused_not_snapped():
     with pytest.raises(ParameterError, match=r"\[\[sensors\]\] 'acc_far'.*expected a point on the housing.*mm away"):
         build_housing(far)
     build_housing(cfg)  # the bundled sensors lie on the walls
+
+
+def test_a_folder_given_as_the_study_file_is_named_as_a_folder(tmp_path):
+    from emacorr.study.config import load_study
+    from emacorr.study.schema import StudyError
+
+    with pytest.raises(StudyError, match=r"is a folder; expected a study file \(TOML\)"):
+        load_study(tmp_path)
