@@ -1,6 +1,7 @@
 """The optional [update] stage: between correlate and select, the reduced set comes from the
 updated model (issue #12).  The small study of tests/study/_util.py (fit 300-1700 Hz, 20 mm FE
-mesh) with top and side thickness updated, run up to select through the real CLI.
+mesh; its session run reused through the cache) with top and side thickness updated, run up to
+select through the real CLI.
 
 Oracle for "from the updated model": select's kept FE modes are exactly the updated model's
 pairs within select.freq_tol_pct (the update stage's correlation in fe.band_hz), and the
@@ -10,6 +11,7 @@ exported updated_housing.toml holds the update's estimates.
 from __future__ import annotations
 
 import json
+import shutil
 
 import pytest
 
@@ -17,23 +19,29 @@ from emacorr.fe import load_config
 from emacorr.study.config import load_study
 from emacorr.study.schema import StudyError
 
-from ._util import STUDY_TEXT, run_cli, write_study
+from ._util import STUDY_TEXT, last_run, run_cli, write_study
 
 UPDATE = '\n[update]\nparameters = ["thickness.top_m", "thickness.side_m:0.008:0.011"]\nmax_iterations = 8\n'
 
 
 @pytest.fixture(scope="module")
-def updated_run(tmp_path_factory):
-    folder = tmp_path_factory.mktemp("study_update")
-    study = write_study(folder, STUDY_TEXT + UPDATE)
-    out = folder / "out"
-    r = run_cli("study", study, "--out", out, "--until", "select", "--json", "--quiet")
+def updated_run(clean_run, tmp_path_factory):
+    """The session's clean run of the small study, copied, with [update] added: run to select."""
+    study, _, _ = clean_run
+    dst = tmp_path_factory.mktemp("study_update") / "copy"
+    shutil.copytree(study.parent, dst)
+    (dst / "study.toml").write_text((dst / "study.toml").read_text() + UPDATE)
+    out = dst / "out"
+    r = run_cli("study", dst / "study.toml", "--out", out, "--until", "select", "--json", "--quiet")
     return out, json.loads(r.stdout)
 
 
 def test_update_runs_between_correlate_and_select(updated_run):
     out, obj = updated_run
     assert list(obj["stages"]) == ["frf", "fit", "fe", "correlate", "update", "select"]
+    # adding [update] reruns exactly update and select (select's key now includes update's)
+    assert last_run(out) == {"frf": "cached", "fit": "cached", "fe": "cached", "correlate": "cached",
+                             "update": "ran", "select": "ran"}
     u = obj["stages"]["update"]["summary"]
     assert [p["key"] for p in u["parameters"]] == ["thickness.top_m", "thickness.side_m"]
     before = max(abs(p["diff_pct"]) for p in u["pairs_before"])
