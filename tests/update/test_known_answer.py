@@ -76,3 +76,17 @@ def test_report_is_consistent(case):
     d = res.to_dict()
     assert [x["key"] for x in d["parameters"]] == list(KEYS)
     assert set(d["pairs_after"][0]) == {"test_mode", "fe_mode", "test_hz", "fe_hz", "diff_pct", "mac"}
+
+
+def test_frequencies_only_on_the_fe_dofs_themselves():
+    """--no-mac path and the label mapping (no geometry): the 'test' is the changed model's own modes on
+    all its DOFs; top -8 %, side +7 %, frequencies only, back within 0.5 %."""
+    from emacorr.update import ResponseWeights
+
+    cfg = load_config(element_size_m=0.04)
+    params = [make_parameter(cfg, "thickness.top_m"), make_parameter(cfg, "thickness.side_m")]
+    truth = np.array([p.start for p in params]) * np.array([0.92, 1.07])
+    test = solve_band(build_housing(apply(cfg, params, truth)), 0.0, 2200.0)
+    res = update(cfg, params, test, weights=ResponseWeights(use_mac=False))
+    assert res.converged
+    assert np.max(np.abs(res.values / truth - 1.0)) < 0.005
