@@ -36,6 +36,7 @@ import numpy as np
 from scipy.optimize import lsq_linear
 
 from .._blas import blas_threads
+from .._progress import progress_bar
 from ..errors import EmacorrWarning, ParameterError
 from ..fe.config import HousingConfig
 from ..fe.eigen import solve_band
@@ -147,14 +148,14 @@ def update(cfg: HousingConfig, params, test: ModeSet, *, test_geometry=None, fe_
     for the MAC rows of the Jacobian; ``map_options`` go to :func:`emacorr.correlate.map_dofs`.
     See the module docstring for the method.  Dense steps run on one BLAS thread.
     """
-    with blas_threads(1):
+    with blas_threads(1), progress_bar(desc="model updating", total=max_iterations, unit="it") as bar:
         return _update(cfg, params, test, test_geometry=test_geometry, fe_max_hz=fe_max_hz, min_mac=min_mac,
                        weights=weights, prior_std=prior_std, max_iterations=max_iterations, xtol=xtol, ftol=ftol,
-                       shape_method=shape_method, **map_options)
+                       shape_method=shape_method, bar=bar, **map_options)
 
 
 def _update(cfg, params, test, *, test_geometry, fe_max_hz, min_mac, weights, prior_std, max_iterations, xtol, ftol,
-            shape_method, **map_options) -> UpdateResult:
+            shape_method, bar, **map_options) -> UpdateResult:
     t0 = time.perf_counter()
     w = weights or ResponseWeights()
     params = tuple(params)
@@ -246,6 +247,8 @@ def _update(cfg, params, test, *, test_geometry, fe_max_hz, min_mac, weights, pr
         history.append({"iteration": it, "objective": _objective(rr, x, x0, sp), "fe_solves": fe_solves, "mu": mu,
                         "pairs": len(resp), "max_abs_diff_pct": float(np.max(np.abs(resp.freq_error)) * 100),
                         "mean_mac": float(np.mean(resp.mac)), "values": (x * scale).tolist()})
+        bar.update(1)
+        bar.set_postfix_str(f"objective {history[-1]['objective']:.4g}, worst {history[-1]['max_abs_diff_pct']:.2f} %")
         J, _ = _jacobian(model, modes, resp, params, scale, w, shape_method, cache)
         if step < xtol:
             converged, stop = True, "step"
@@ -275,7 +278,7 @@ def _update(cfg, params, test, *, test_geometry, fe_max_hz, min_mac, weights, pr
     if not converged:
         notes.append(f"update did not converge ({stop}) after {it} iterations")
     for n in notes:
-        warnings.warn(EmacorrWarning(f"update: {n}"), stacklevel=4)
+        warnings.warn(EmacorrWarning(f"update: {n}"), stacklevel=3)
     return UpdateResult(params, x0 * scale, x * scale, sd * scale, corr, sv, tuple(history), len(history) - 1,
                         fe_solves, converged, stop, before, resp, c_x, modes, model.geometry,
                         time.perf_counter() - t0, tuple(notes))
