@@ -1,22 +1,24 @@
-"""Model order from the data: a mode count from the CMIF, and the pLSCF order range it needs.
+"""Model order from the data: a mode count from the FRFs, and the pLSCF order range it needs.
 
 With ``n_i`` references a pLSCF model of order ``n`` has ``n n_i`` poles, ``n n_i / 2``
 complex pairs, shared by the physical modes of the band, the modes just outside it (their
-tails), and noise.  Experience with pLSCF (and the stabilization charts of the bundled data)
-is that the physical columns settle at about two to three times the minimum order
-``2 N / n_i`` for ``N`` modes; the plan therefore asks for
+tails), and noise.  On the bundled data the physical columns settle at about two to three
+times the minimum order ``2 N / n_i`` for ``N`` modes; the plan therefore asks for
 
-    max_order = clip(ceil(factor * 2 N / n_i) + 10,  40,  min(cap, n_f - 1, n_f_needed))
+    max_order = clip(ceil(factor * 2 N / n_i) + 10,  40,  min(cap, n_f - 1))
 
-with ``factor`` 2.5, ``N`` the number of modes estimated from the data and ``n_f`` the lines of
-the fitted band (pLSCF needs ``n_f >= order + 1``).  ``N`` is the larger of the numerical rank of the FRF matrix
-(:func:`count_rank`: singular values above 5x their median; one or two per mode) and the number of peaks of the CMIF
-curves (the singular values of H at each line, :func:`emacorr.ema.indicators.cmif`) that rise
-at least ``prominence_db`` (3 dB) above their surroundings (``scipy.signal.find_peaks`` prominence), counting a peak
-of a lower singular value only where no higher curve peaks within two lines (a close or
-repeated pair), and only where the mean coherence (when known) is at least 0.6.  :func:`emacorr.ema.fit` raises the ceiling (by 1.6x, at most twice, never
-past the cap) when a confident mode's column only starts in the top 40 % of the orders, and
-warns when it cannot raise further.
+with ``factor`` 2.5, ``cap`` 240 and ``n_f`` the lines of the fitted band (pLSCF needs
+``n_f >= order + 1``).  ``N`` is the larger of
+
+* the numerical rank of the FRF matrix (:func:`count_rank`: singular values above 5x their
+  median; one per real mode, two per complex one; not used with fewer than 4 FRFs), and
+* the number of peaks of the CMIF curves (the singular values of H at each line,
+  :func:`emacorr.ema.indicators.cmif`) with a prominence of at least 3 dB
+  (``scipy.signal.find_peaks``), a peak of a lower curve counting only where no higher curve
+  peaks within two lines, and only at lines whose mean coherence (when known) is >= 0.6.
+
+:func:`emacorr.ema.fit` raises the ceiling (1.6x, at most twice, never past the cap) when a
+confident mode's column only starts in the top 40 % of the orders, and warns when it cannot.
 """
 
 from __future__ import annotations

@@ -38,7 +38,6 @@ FRF = DATA / "housing_test_frf.uff"
 GEO = DATA / "housing_test_geometry.uff"
 TRUTH = DATA / "housing_asbuilt_modes.uff"
 BAND = (300.0, 1700.0)
-MAX_ORDER = 56
 FE_TOP_HZ = 1800.0
 H_COARSE = 0.02
 
@@ -69,7 +68,9 @@ def test_data():
 
 @pytest.fixture(scope="module")
 def identified(test_data):
-    return fit(test_data.frf, band_hz=BAND, max_order=MAX_ORDER)
+    # the model order chosen from the data (issue #10); a fixed order 56 leaves the late 1055 Hz column
+    # unconverged (damping 1.3 %) and fit warns that the ceiling limits what is found
+    return fit(test_data.frf, band_hz=BAND)
 
 
 @pytest.fixture(scope="module")
@@ -148,7 +149,7 @@ def test_cli_chain_on_the_bundled_files(tmp_path, capsys, identified):
     the files it writes carry the API's numbers."""
     cfg = _coarse_housing_toml(tmp_path / "coarse.toml")
     modes = tmp_path / "test_modes.uff"
-    assert main(["fit", str(FRF), "--geometry", str(GEO), "--band", *map(str, BAND), "--max-order", str(MAX_ORDER),
+    assert main(["fit", str(FRF), "--geometry", str(GEO), "--band", *map(str, BAND),
                  "--out", str(modes), "--json"]) == 0
     fit_json = json.loads(capsys.readouterr().out)
     np.testing.assert_allclose([m["frequency_hz"] for m in fit_json["modes"]], identified.modes.frequency_hz, rtol=1e-9)
