@@ -69,6 +69,12 @@ def run(args) -> int:
     check_out_file(args.export_vtu, option="--export-vtu", suffixes={".vtu": "VTK unstructured grid"})
     cfg = load_config(args.config)
     if args.element_size is not None:
+        import math
+
+        from ..errors import ParameterError
+
+        if not (math.isfinite(args.element_size) and args.element_size > 0):
+            raise ParameterError(f"--element-size: expected a mesh size > 0 m, found {args.element_size:g}")
         cfg = cfg.with_(element_size_m=float(args.element_size))
     f_lo, f_hi = args.band
     model = build_housing(cfg)

@@ -79,6 +79,12 @@ def run(args) -> int:
         own = c.geometry.merge(g.geometry) if c.geometry is not None and c.geometry.n_nodes else g.geometry
         check_geometry(own, nodes, option="--geometry", path=args.geometry, what="FRFs")
         c = merge_contents([c, g])
+    f_lo, f_hi = float(c.frf.frequency_hz[0]), float(c.frf.frequency_hz[-1])
+    if args.band[0] < f_lo or args.band[1] > f_hi:
+        from ._common import warn
+
+        warn(f"--band {args.band[0]:g} {args.band[1]:g}: the FRFs of {args.frf_file} hold {f_lo:g}-{f_hi:g} Hz; "
+             f"fitting {max(args.band[0], f_lo):g}-{min(args.band[1], f_hi):g} Hz")
     from ..ema import fit
 
     modes_hz = parse_float_list(args.modes, name="--modes") if args.modes else None

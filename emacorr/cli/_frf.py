@@ -54,7 +54,7 @@ def add_parser(subparsers) -> None:
 
 
 def run(args) -> int:
-    from .. import Dofs, read
+    from .. import read
     from ..ema.estimate import estimate_frf
     from ..errors import ParameterError
     from ._common import check_out_file, emit_json, report_written, warn
@@ -81,8 +81,8 @@ def run(args) -> int:
         exp_end=args.exp_end,
         kind=args.kind,
         f_max_hz=args.f_max_hz,
-        response_dofs=Dofs.from_labels(args.response_dofs) if args.response_dofs else None,
-        reference_dofs=Dofs.from_labels(args.reference_dofs) if args.reference_dofs else None,
+        response_dofs=_dofs(args.response_dofs, "--response-dofs"),
+        reference_dofs=_dofs(args.reference_dofs, "--reference-dofs"),
     )
     if args.out:
         from ..io import write
@@ -96,6 +96,19 @@ def run(args) -> int:
         print(f"{frf}: {args.estimator}, {summary['frf']['n_averages']} averages, "
               f"mean coherence {summary['coherence']['mean']:.3f}")
     return 0
+
+
+def _dofs(labels, option: str):
+    """DOF labels of an option -> Dofs (None passes); a bad label's error names the option."""
+    from .. import Dofs
+    from ..errors import EmacorrError
+
+    if not labels:
+        return None
+    try:
+        return Dofs.from_labels(labels)
+    except EmacorrError as exc:
+        raise type(exc)(f"{option}: {exc}") from None
 
 
 def frf_summary(frf, time=None, *, estimator: str | None = None, overlap: float = 0.5, out=None) -> dict:

@@ -124,3 +124,17 @@ def test_cli_wording_maps_dest_to_option_only():
     assert cli_wording("n_fft: expected 8; pass df_hz= or kind=", fe) == "--n-fft: expected 8; pass --df-hz or --kind"
     # a keyword that is no option of the command, or part of a longer name, stays as it is
     assert cli_wording("pass frequency_hz= or at_zero_hz=", fe) == "pass frequency_hz= or at_zero_hz="
+
+
+def test_more_refusals_name_the_option(capsys):
+    rc, _, err = _run(capsys, "fe", "housing", "--element-size", 0)
+    assert rc == 2 and "emacorr: error: --element-size: expected a mesh size > 0 m, found 0" in err
+    rc, _, err = _run(capsys, "frf", TIME, "--input", "force", "--output", "acc", "--response-dofs", "1:Q")
+    assert rc == 2 and "emacorr: error: --response-dofs: DOF label '1:Q'" in err
+
+
+def test_fit_band_beyond_the_data_says_the_cap(capsys):
+    # the housing FRFs hold 0-3200 Hz (README: inspect --json)
+    _rc, _, err = _run(capsys, "fit", FRF, "--band", 3000, 5000, "--max-order", 10)  # the fit itself may find nothing
+    warn = [ln for ln in err.splitlines() if ln.startswith("emacorr: warning: --band")]
+    assert warn == [f"emacorr: warning: --band 3000 5000: the FRFs of {FRF} hold 0-3200 Hz; fitting 3000-3200 Hz"]
