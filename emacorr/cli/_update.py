@@ -50,6 +50,8 @@ def add_parser(sub) -> None:
     p.add_argument("--mac-std", type=float, default=0.05, metavar="S",
                    help="test confidence: standard deviation of 1 - MAC (default 0.05)")
     p.add_argument("--no-mac", action="store_true", help="frequencies only (no 1 - MAC rows)")
+    p.add_argument("--comac-weights", action="store_true",
+                   help="weight the test DOFs of the 1 - MAC rows by their CoMAC over the starting pairs")
     p.add_argument("--prior-std-pct", type=float, default=30.0, metavar="P",
                    help="parameter confidence: prior standard deviation in %% of the start value (default 30)")
     p.add_argument("--max-iterations", type=int, default=20, metavar="N", help="at most N iterations (default 20)")
@@ -161,7 +163,10 @@ def run(args) -> int:
     if getattr(args, "complex_shapes", False):
         opts["shapes"] = "complex"  # as emacorr correlate --complex-shapes (default: real approximation)
     band = max(args.fe_max_hz, 1.3 * float(max(test.frequency_hz)))
-    w = ResponseWeights(freq_std=args.freq_std_pct / 100.0, mac_std=args.mac_std, use_mac=not args.no_mac)
+    if args.comac_weights and args.no_mac:
+        raise ParameterError("--comac-weights weights the 1 - MAC rows, which --no-mac leaves out; give one of them")
+    w = ResponseWeights(freq_std=args.freq_std_pct / 100.0, mac_std=args.mac_std, use_mac=not args.no_mac,
+                        comac_weighted=args.comac_weights)
     res = update(cfg, params, test, test_geometry=tgeom, fe_max_hz=band, min_mac=args.min_mac, weights=w,
                  prior_std=args.prior_std_pct / 100.0, max_iterations=args.max_iterations, **opts)
     files = []

@@ -16,8 +16,10 @@ objective decreases, raised tenfold when a step increases it.
 
 Stopping rules (``stop_reason``): ``"step"`` -- the largest accepted relative parameter step is
 below ``xtol`` (default 1e-3, i.e. 0.1 %); ``"objective"`` -- the objective fell by less than
-``ftol`` (relative, default 1e-4); ``"max_iterations"``; ``"no_decrease"`` -- ten raises of ``mu``
-without a decrease.  The first two count as converged.
+``ftol`` (relative, default 1e-4); ``"predicted"`` -- the Gauss-Newton step from here would lower
+the linearised objective by less than ``ftol`` (relative; checked before the trial solve, from
+the second iteration on); ``"max_iterations"``; ``"no_decrease"`` -- ten raises of ``mu``
+without a decrease.  The first three count as converged.
 
 After the last step: posterior covariance ``(J^T J + P)^-1`` (P = diag(1 / prior_std^2)) at the
 estimate, hence the standard deviations and the correlation matrix of the estimates; the
@@ -76,6 +78,8 @@ class UpdateResult:
     fe_geometry: object
     elapsed_s: float
     warnings: tuple[str, ...] = ()
+    #: CoMAC weights of the mapped test DOFs (``ResponseWeights.comac_weighted``), else None
+    dof_weights: np.ndarray | None = None
 
     def to_dict(self) -> dict:
         """The ``emacorr update --json`` object."""
@@ -106,7 +110,7 @@ def _objective(r: np.ndarray, x: np.ndarray, x0: np.ndarray, sp: np.ndarray) -> 
 
 
 def _jacobian(model, modes: ModeSet, resp: Responses, params, scale, w: ResponseWeights, shape_method: str,
-              cache: dict):
+              cache: dict, dof_weights=None):
     f = model.free
     K, M = model.reduced()
     lam = (TWO_PI * np.asarray(modes.frequency_hz)) ** 2
@@ -127,9 +131,11 @@ def _jacobian(model, modes: ModeSet, resp: Responses, params, scale, w: Response
     dm = resp.correlation.dofmap
     a = np.asarray(resp.correlation.test.shapes)[:, ti]
     b = np.asarray(resp.correlation.fe_at_test.shapes)[:, fi]
+    sw = np.ones(len(a)) if dof_weights is None else np.sqrt(np.asarray(dof_weights, float))
+    a, b = a * sw[:, None], b * sw[:, None]
     Jm = np.zeros((len(fi), len(params)))
     for c in range(len(fi)):
-        db = dm.project(dphi[:, :, c].T)
+        db = dm.project(dphi[:, :, c].T) * sw[:, None]
         Jm[c] = -mac_derivative(a[:, c], b[:, c], db) * scale / w.mac_std
     return np.vstack([Jf, Jm]), dlam
 
@@ -186,10 +192,12 @@ def _update(cfg, params, test, *, test_geometry, fe_max_hz, min_mac, weights, pr
         modes = solve_band(model, 0.0, band)
         return c, model, modes
 
+    dof_w = None
+
     def respond(model, modes, tracked):
         return evaluate(test, modes, tracked=tracked, test_geometry=test_geometry,
                         fe_geometry=model.geometry if test_geometry is not None else None, min_mac=min_mac,
-                        **map_options)
+                        dof_weights=dof_w, **map_options)
 
     x = x0.copy()
     c_x, model, modes = solve(x)
@@ -197,6 +205,10 @@ def _update(cfg, params, test, *, test_geometry, fe_max_hz, min_mac, weights, pr
     resp = respond(model, modes, None)
     before = resp
     tracked = resp.test_index.copy()
+    if w.use_mac and w.comac_weighted and len(tracked):
+        dof_w = np.maximum(resp.correlation.comac(), 1e-6)  # CoMAC over the starting pairs, fixed for the run
+        resp = respond(model, modes, tracked)
+        before = resp
     if len(tracked) < len(params):
         raise ParameterError(
             f"update: {len(tracked)} test-FE pairs (MAC >= {min_mac:g}) for {len(params)} parameters {keys}; "
@@ -204,7 +216,7 @@ def _update(cfg, params, test, *, test_geometry, fe_max_hz, min_mac, weights, pr
     history = []
     mu = 0.0
     converged, stop = False, "max_iterations"
-    J, _ = _jacobian(model, modes, resp, params, scale, w, shape_method, cache)
+    J, _ = _jacobian(model, modes, resp, params, scale, w, shape_method, cache, dof_w)
     col = np.linalg.norm(J, axis=0)
     dead = [keys[k] for k in range(len(params)) if not col[k] > 1e-8 * max(col.max(), 1e-300)]
     if dead:
@@ -215,16 +227,28 @@ def _update(cfg, params, test, *, test_geometry, fe_max_hz, min_mac, weights, pr
                     "pairs": len(resp), "max_abs_diff_pct": float(np.max(np.abs(resp.freq_error)) * 100),
                     "mean_mac": float(np.mean(resp.mac)), "values": (x * scale).tolist()})
     it = 0
+    predicted_stop = False
     for it in range(1, max_iterations + 1):
         r = resp.residual(w)
         npar = len(params)
+        lb, ub = lo - x, hi - x
+        # predicted decrease of the undamped (Gauss-Newton) step: at the minimum there is nothing to gain
+        gn = np.clip(lsq_linear(np.vstack([J, np.diag(1.0 / sp)]), np.r_[-r, -(x - x0) / sp], bounds=(lb, ub),
+                                method="bvls").x, lb, ub)
+        f_here = _objective(r, x, x0, sp)
+        f_pred = float(np.sum((r + J @ gn) ** 2) + np.sum(((x + gn - x0) / sp) ** 2))
+        if it > 1 and f_here - f_pred <= ftol * max(f_here, 1e-300):
+            predicted_stop = True
+            it -= 1
+            break
         accepted = False
         for _ in range(10):
-            A = np.vstack([J, np.diag(1.0 / sp), np.sqrt(mu) * np.eye(npar)])
-            b = np.r_[-r, -(x - x0) / sp, np.zeros(npar)]
-            lb, ub = lo - x, hi - x
-            sol = lsq_linear(A, b, bounds=(lb, ub), method="bvls")
-            dx = np.clip(sol.x, lb, ub)
+            if mu == 0.0:
+                dx = gn
+            else:
+                A = np.vstack([J, np.diag(1.0 / sp), np.sqrt(mu) * np.eye(npar)])
+                b = np.r_[-r, -(x - x0) / sp, np.zeros(npar)]
+                dx = np.clip(lsq_linear(A, b, bounds=(lb, ub), method="bvls").x, lb, ub)
             x_new = np.clip(x + dx, lo, hi)
             c_new, model_new, modes_new = solve(x_new)
             fe_solves += 1
@@ -249,13 +273,15 @@ def _update(cfg, params, test, *, test_geometry, fe_max_hz, min_mac, weights, pr
                         "mean_mac": float(np.mean(resp.mac)), "values": (x * scale).tolist()})
         bar.update(1)
         bar.set_postfix_str(f"objective {history[-1]['objective']:.4g}, worst {history[-1]['max_abs_diff_pct']:.2f} %")
-        J, _ = _jacobian(model, modes, resp, params, scale, w, shape_method, cache)
+        J, _ = _jacobian(model, modes, resp, params, scale, w, shape_method, cache, dof_w)
         if step < xtol:
             converged, stop = True, "step"
             break
         if f_old - f_new <= ftol * max(f_old, 1e-300):
             converged, stop = True, "objective"
             break
+    if predicted_stop:
+        converged, stop = True, "predicted"
     if resp.lost:
         notes.append(f"test mode(s) {[i + 1 for i in resp.lost]} lost their FE partner (MAC < {min_mac:g}) during "
                      "the update and are left out of the final residual")
@@ -281,4 +307,4 @@ def _update(cfg, params, test, *, test_geometry, fe_max_hz, min_mac, weights, pr
         warnings.warn(EmacorrWarning(f"update: {n}"), stacklevel=3)
     return UpdateResult(params, x0 * scale, x * scale, sd * scale, corr, sv, tuple(history), len(history) - 1,
                         fe_solves, converged, stop, before, resp, c_x, modes, model.geometry,
-                        time.perf_counter() - t0, tuple(notes))
+                        time.perf_counter() - t0, tuple(notes), dof_w)

@@ -7,7 +7,10 @@ test mode when FE modes swap order while the parameters move.  The residual rows
 
 * ``(f_fe - f_test) / f_test / freq_std`` -- relative frequency error over the test frequency's
   relative standard deviation (the test confidence);
-* ``(1 - MAC) / mac_std`` when ``use_mac``.
+* ``(1 - MAC) / mac_std`` when ``use_mac``; with ``comac_weighted`` the MAC of these rows weights
+  each test DOF by its CoMAC over the starting pairs (fixed for the run), so DOFs that correlate
+  poorly (a wrong sensor direction, a node on a weld seam) count less.  Pairing itself always
+  uses the plain MAC.
 """
 
 from __future__ import annotations
@@ -20,17 +23,19 @@ import numpy as np
 from ..correlate import Correlation, correlate
 from ..errors import EmacorrWarning, ParameterError
 
-__all__ = ["ResponseWeights", "Responses", "evaluate"]
+__all__ = ["ResponseWeights", "Responses", "evaluate", "weighted_mac"]
 
 
 @dataclass(frozen=True)
 class ResponseWeights:
     """Test confidence: ``freq_std`` relative std of a test frequency (0.005 = 0.5 %), ``mac_std``
-    std of a pair's 1 - MAC; ``use_mac`` adds the shape rows."""
+    std of a pair's 1 - MAC; ``use_mac`` adds the shape rows; ``comac_weighted`` weights the test
+    DOFs of those rows by their CoMAC at the start."""
 
     freq_std: float = 0.005
     mac_std: float = 0.05
     use_mac: bool = True
+    comac_weighted: bool = False
 
     def __post_init__(self) -> None:
         for name in ("freq_std", "mac_std"):
@@ -69,9 +74,20 @@ class Responses:
         return r
 
 
+def weighted_mac(a: np.ndarray, b: np.ndarray, dof_weights: np.ndarray) -> np.ndarray:
+    """MAC of paired columns ``a[:, k]``, ``b[:, k]`` with DOF weights ``w``: |a^H W b|^2 / (a^H W a)(b^H W b)."""
+    sw = np.sqrt(np.asarray(dof_weights, float))[:, None]
+    A, B = a * sw, b * sw
+    num = np.abs(np.einsum("ij,ij->j", A.conj(), B)) ** 2
+    return num / (np.einsum("ij,ij->j", A.conj(), A).real * np.einsum("ij,ij->j", B.conj(), B).real)
+
+
 def evaluate(test, fe, *, tracked=None, test_geometry=None, fe_geometry=None, min_mac: float = 0.6,
-             freq_window_pct: float | None = None, quiet: bool = True, **map_options) -> Responses:
-    """Correlate ``fe`` with ``test`` and keep the pairs of the ``tracked`` test modes (None: all paired)."""
+             freq_window_pct: float | None = None, quiet: bool = True, dof_weights=None,
+             **map_options) -> Responses:
+    """Correlate ``fe`` with ``test`` and keep the pairs of the ``tracked`` test modes (None: all paired).
+
+    ``dof_weights`` (one per mapped test DOF): the MAC of the residual rows is the weighted one."""
     with warnings.catch_warnings():
         if quiet:
             warnings.simplefilter("ignore", EmacorrWarning)
@@ -90,4 +106,7 @@ def evaluate(test, fe, *, tracked=None, test_geometry=None, fe_geometry=None, mi
     if np.any(th <= 0):
         raise ParameterError("model updating: paired test frequencies must be > 0 Hz (rigid-body modes are not "
                              "updating targets)")
-    return Responses(c, ti, fi, (fh - th) / th, np.asarray(p.mac)[sel], lost)
+    m = np.asarray(p.mac)[sel]
+    if dof_weights is not None and len(ti):
+        m = weighted_mac(np.asarray(c.test.shapes)[:, ti], np.asarray(c.fe_at_test.shapes)[:, fi], dof_weights)
+    return Responses(c, ti, fi, (fh - th) / th, m, lost)

@@ -90,3 +90,29 @@ def test_frequencies_only_on_the_fe_dofs_themselves():
     res = update(cfg, params, test, weights=ResponseWeights(use_mac=False))
     assert res.converged
     assert np.max(np.abs(res.values / truth - 1.0)) < 0.005
+
+
+def test_comac_weighting_discounts_bad_sensors():
+    """CoMAC-weighted shape rows: 12 of the test's 183 DOFs read noise (broken sensors: random values
+    of the shapes' RMS size).  Their CoMAC over the starting pairs is low, so the weighted MAC of
+    the residual discounts them; the parameters still come back within 0.5 %.  (CoMAC sums
+    |a_i b_i|, so a sign error -- a sensor mounted the other way round -- is NOT seen by it.)"""
+    from emacorr.modes import ModeSet
+    from emacorr.update import ResponseWeights
+
+    cfg = load_config(element_size_m=0.04)
+    params = [make_parameter(cfg, "thickness.top_m"), make_parameter(cfg, "thickness.end_m")]
+    truth = np.array([p.start for p in params]) * np.array([0.93, 1.08])
+    own = solve_band(build_housing(apply(cfg, params, truth)), 0.0, 2200.0)
+    rows = np.flatnonzero(np.isin(np.asarray(own.dofs.direction), (1, 2, 3)))[::7]  # a sparse "sensor" set
+    sh = np.asarray(own.shapes)[rows].copy()
+    bad = np.random.default_rng(5).choice(len(rows), 12, replace=False)
+    sh[bad] = np.random.default_rng(6).standard_normal((12, sh.shape[1])) * np.sqrt(np.mean(sh**2, axis=0))
+    test = ModeSet(own.frequency_hz, own.damping_ratio, sh, own.dofs[rows], scaling="arbitrary")
+    res = update(cfg, params, test, weights=ResponseWeights(comac_weighted=True))
+    assert res.converged
+    assert np.max(np.abs(res.values / truth - 1.0)) < 0.005
+    w = res.dof_weights
+    assert np.median(w[bad]) < 0.5 * np.median(np.delete(w, bad))
+    plain = res.after.correlation.pairing.mac[np.isin(res.after.correlation.pairing.test_index, res.after.test_index)]
+    assert np.all(res.after.mac >= plain - 1e-12)  # the weighted MAC sees less of the broken sensors

@@ -23,6 +23,8 @@ UPDATE = (
            lo_open=True),
     Option("mac_std", "float", 0.05, "", "test confidence: standard deviation of 1 - MAC", lo=0.0, lo_open=True),
     Option("use_mac", "bool", True, "", "include the 1 - MAC rows in the residual"),
+    Option("comac_weighted", "bool", False, "", "weight the test DOFs of the 1 - MAC rows by their CoMAC over the "
+           "starting pairs"),
     Option("prior_std_pct", "float", 30.0, "%", "parameter confidence: prior standard deviation in % of the start "
            "value", lo=0.0, lo_open=True),
     Option("max_iterations", "int", 20, "", "at most this many iterations", lo=1),
@@ -92,7 +94,8 @@ def run(ctx) -> dict:
     a = load_arrays(ctx.entry("frf").path("frf.npz"))
     tgeom = unpack_geometry(a) if "geometry.node_ids" in a else None
     fgeom = unpack_geometry(load_arrays(ctx.entry("fe").path("fe.npz")))
-    w = ResponseWeights(freq_std=o["freq_std_pct"] / 100.0, mac_std=o["mac_std"], use_mac=o["use_mac"])
+    w = ResponseWeights(freq_std=o["freq_std_pct"] / 100.0, mac_std=o["mac_std"], use_mac=o["use_mac"],
+                        comac_weighted=o["comac_weighted"] and o["use_mac"])
     lo, hi = study.options["fe"]["band_hz"]
     with warnings.catch_warnings(record=True) as caught, study_error(study.where("update", "parameters")):
         warnings.simplefilter("always")
