@@ -23,6 +23,8 @@ UPDATE = (
            lo_open=True),
     Option("mac_std", "float", 0.05, "", "test confidence: standard deviation of 1 - MAC", lo=0.0, lo_open=True),
     Option("use_mac", "bool", True, "", "include the 1 - MAC rows in the residual"),
+    Option("comac_weighted", "bool", False, "", "weight the test DOFs of the 1 - MAC rows by their CoMAC over the "
+           "starting pairs"),
     Option("prior_std_pct", "float", 30.0, "%", "parameter confidence: prior standard deviation in % of the start "
            "value", lo=0.0, lo_open=True),
     Option("max_iterations", "int", 20, "", "at most this many iterations", lo=1),
@@ -78,7 +80,7 @@ def run(ctx) -> dict:
     from ...cli._update import _tables
     from ...fe import build_housing, default_config_path, solve_band
     from ...report.correlation_plots import plot_update_differences
-    from ...report.tables import write_tables
+    from ...report.tables import to_csv, write_tables
     from ...update import ResponseWeights, update
     from ...update.configfile import updated_toml
     from ..store import load_arrays, load_modes, pack_geometry, pack_modes, save_arrays, unpack_geometry
@@ -92,7 +94,8 @@ def run(ctx) -> dict:
     a = load_arrays(ctx.entry("frf").path("frf.npz"))
     tgeom = unpack_geometry(a) if "geometry.node_ids" in a else None
     fgeom = unpack_geometry(load_arrays(ctx.entry("fe").path("fe.npz")))
-    w = ResponseWeights(freq_std=o["freq_std_pct"] / 100.0, mac_std=o["mac_std"], use_mac=o["use_mac"])
+    w = ResponseWeights(freq_std=o["freq_std_pct"] / 100.0, mac_std=o["mac_std"], use_mac=o["use_mac"],
+                        comac_weighted=o["comac_weighted"] and o["use_mac"])
     lo, hi = study.options["fe"]["band_hz"]
     with warnings.catch_warnings(record=True) as caught, study_error(study.where("update", "parameters")):
         warnings.simplefilter("always")
@@ -118,9 +121,10 @@ def run(ctx) -> dict:
                         source=str(src), extra=None if h is None else {"mesh.element_size_m": float(h)})
     (ctx.out / "updated_housing.toml").write_text(f"# Housing updated by the study {study.path.name}, stage update\n"
                                                   + toml, encoding="utf-8")
-    tbl, ptbl = _tables(res)
+    tbl, ptbl, pshown = _tables(res)
     write_tables(tbl, ctx.out, "update_table2", title="Natural frequencies before and after updating")
-    write_tables(ptbl, ctx.out, "update_parameters", title="Updated parameters")
+    write_tables(pshown, ctx.out, "update_parameters", title="Updated parameters", formats=("md", "tex", "html"))
+    (ctx.out / "update_parameters.csv").write_text(to_csv(ptbl), encoding="utf-8")
     ax = plot_update_differences([str(int(i)) for i in tbl["Test mode"]], tbl["Difference (%) before"],
                                  tbl["Difference (%) after"].fillna(0.0))
     save_png(ax, ctx.out / "update_frequencies.png")
@@ -139,7 +143,9 @@ def report(entry, study, entries) -> list:
     facts = [("parameters", ", ".join(p["key"] for p in s["parameters"])),
              ("iterations / FE solves", f"{s['iterations']} / {s['fe_solves']}"),
              ("converged", f"{s['converged']} ({s['stop_reason']})")]
-    ptbl = pd.read_csv(entry.path("update_parameters.csv"))
+    from ...cli._update import shown_parameters
+
+    ptbl = shown_parameters(pd.read_csv(entry.path("update_parameters.csv")))
     t2 = pd.read_csv(entry.path("update_table2.csv"))
     figs = figures_of(entry, ["update_frequencies.png"],
                       captions={"update_frequencies.png": "Frequency differences before and after updating"},
