@@ -80,7 +80,8 @@ def run(args) -> int:
         check_geometry(own, nodes, option="--geometry", path=args.geometry, what="FRFs")
         c = merge_contents([c, g])
     f_lo, f_hi = float(c.frf.frequency_hz[0]), float(c.frf.frequency_hz[-1])
-    if args.band[0] < f_lo or args.band[1] > f_hi:
+    # (a band wholly outside the data is an error of the fit, not a warning)
+    if (args.band[0] < f_lo or args.band[1] > f_hi) and args.band[0] < f_hi and args.band[1] > f_lo:
         from ._common import warn
 
         warn(f"--band {args.band[0]:g} {args.band[1]:g}: the FRFs of {args.frf_file} hold {f_lo:g}-{f_hi:g} Hz; "
