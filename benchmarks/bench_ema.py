@@ -86,6 +86,20 @@ def select_from_poles(orders, poles_per_order, participation_per_order, lo, hi):
     return sel.frequency_hz, sel.damping_ratio, st.n_stable
 
 
+def run_emacorr_fit(frf, repeat: int):
+    """The whole ``fit`` (poles, stabilization, selection, LSFD, quality) at the same degrees."""
+    from emacorr.ema import fit
+
+    lo, hi = float(frf.frequency_hz[1]), float(frf.frequency_hz[-1])
+    times, cpus = [], []
+    for _ in range(repeat):
+        c0, t0 = time.process_time(), time.perf_counter()
+        r = fit(frf, band_hz=(lo, hi), max_order=DEGREES[-1], min_order=DEGREES[0], order_step=2)
+        times.append(time.perf_counter() - t0)
+        cpus.append(time.process_time() - c0)
+    return min(times), min(cpus), r
+
+
 def run_emacorr(frf, repeat: int):
     from emacorr.ema import plscf
 
@@ -193,6 +207,9 @@ def main() -> int:
     t_em, cpu_em, pe = run_emacorr(frf, args.repeat)
     em_f, em_z, em_stable = select_from_poles(pe.orders, pe.poles, pe.participation, lo, hi)
     rows = [("emacorr plscf", t_em, cpu_em, em_f, em_z, em_stable)]
+    t_fit, cpu_fit, r_fit = run_emacorr_fit(frf, args.repeat)
+    fit_row = ("emacorr full `fit` (poles, stabilization, selection, LSFD)", t_fit, cpu_fit, r_fit.modes.frequency_hz,
+               r_fit.modes.damping_ratio, r_fit.stabilization.n_stable)
     peer_version = "not run"
     peer_settings = [] if args.skip_peer else [1] + ([None] if args.peer_default_threads else [])
     for threads in peer_settings:
@@ -220,7 +237,9 @@ def main() -> int:
         "noise, seeded. Both tools solve denominator degrees 2, 4, ..., 200 (sdypy-EMA `pol_order_high=100`, "
         "100 model orders); wall time of the pole estimation only, best of the repeats. sdypy-EMA runs in its own "
         "venv (`benchmarks/.cache/sdypy-venv`, from PyPI) in a subprocess on the same data in the same run. Both "
-        "pole sets go through the same emacorr stabilization (1 % / 5 % / 2 %) and automatic clustering; "
+        "pole sets go through the same emacorr stabilization (1 % / 5 % / 2 %) and automatic clustering; the "
+        "'full fit' row is the whole `emacorr.ema.fit` (pLSCF, stabilization, selection, LSFD, quality) at the "
+        "same degrees; "
         "'modes found' counts selected modes within 0.5 % of a true frequency. emacorr runs its Gram work on two "
         "worker threads (one per half of the outputs, one OpenBLAS thread each, see `emacorr/_blas.py`) while the "
         "calling thread solves the orders as their blocks arrive; 'CPU s' is the process CPU time of the same "
@@ -233,17 +252,19 @@ def main() -> int:
         f"start {load0:.1f} (other jobs share the machine: absolute times are noisy, the side-by-side ratio "
         f"less so).",
         "",
-        "| tool | pole estimation s | CPU s | stable poles | modes selected | true modes found (of 14) | spurious |",
+        "| tool | time s | CPU s | stable poles | modes selected | true modes found (of 14) | spurious |",
         "|---|---:|---:|---:|---:|---:|---:|",
     ]
-    for name, t, cpu, f, _z, nst in rows:
+    for name, t, cpu, f, _z, nst in rows[:1] + [fit_row] + rows[1:]:
         found = _match(f, TRUE_HZ)
         spurious = int(sum(not np.any(np.abs(TRUE_HZ - x) <= 0.005 * x) for x in f))
         lines.append(f"| {name} | {t:.3f} | {cpu:.3f} | {nst} | {len(f)} | {found} | {spurious} |")
     if len(rows) >= 2:
         best_peer = min(r[1] for r in rows[1:])
         lines += ["", f"Speed-up emacorr / sdypy-EMA (its fastest setting): **{best_peer / rows[0][1]:.1f}x** "
-                  f"wall time, {rows[1][2] / rows[0][2]:.1f}x CPU time (target >= 10x)."]
+                  f"wall time, {rows[1][2] / rows[0][2]:.1f}x CPU time (target >= 10x).",
+                  f"Full emacorr `fit` against sdypy-EMA's pole estimation alone: **{best_peer / t_fit:.1f}x** wall "
+                  f"time, {rows[1][2] / cpu_fit:.1f}x CPU time (issue #10 target >= 20x)."]
         fe, fp = rows[0][3], rows[1][3]
         common = [(a, fp[np.argmin(np.abs(fp - a))]) for a in fe if len(fp)]
         if common:

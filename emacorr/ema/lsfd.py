@@ -161,7 +161,11 @@ def lsfd(
     cscale = np.linalg.norm(A, axis=0)
     cscale = np.where(cscale > 0, cscale, 1.0)
     A = A / cscale
-    Q, Rr = np.linalg.qr(A, mode="reduced")
+    from .._blas import blas_threads
+
+    with blas_threads(1):  # a tall thin QR: BLAS threads only contend
+        Q, Rr = np.linalg.qr(A, mode="reduced")
+        QtB = Q.T @ B
     cond = np.abs(np.diag(Rr))
     if cond.min() < 1e-13 * cond.max():
         warnings.warn(
@@ -170,7 +174,7 @@ def lsfd(
             EmacorrWarning,
             stacklevel=2,
         )
-    X = sla.solve_triangular(Rr, Q.T @ B, check_finite=False) / cscale[:, None]  # (n_unk, n_frf)
+    X = sla.solve_triangular(Rr, QtB, check_finite=False) / cscale[:, None]  # (n_unk, n_frf)
     Rres = (X[:n_m] + 1j * X[n_m : 2 * n_m]).T.reshape(n_o, n_i, n_m)
     if residuals:
         upper = X[2 * n_m].reshape(n_o, n_i)

@@ -7,13 +7,17 @@ columns, then criteria on whole columns.  Each criterion that removes a column i
 the column (:class:`RejectedColumn`), so the output says why a stable column is not a mode.
 
 1. **Poles**: those stable in frequency and vector against the previous order (``require="fv"``;
-   with one reference "v" always holds), above ``f_min_hz`` and inside the fitted band.
+   with one reference "v" always holds), above ``f_min_hz``, inside the fitted band and damped
+   at most twice the upper end of ``damping_range`` (more damped poles could only form columns
+   the damping criterion rejects).  Clustering runs per frequency segment (splits no pair within
+   the cluster distance can cross, :func:`_segments`): the same clusters, far fewer pairs.
 2. **Clustering**: agglomerative, average linkage (``scipy.cluster.hierarchy``) on::
 
        d_ij = max(|f_i - f_j| / f_ij / max(freq_tol, bw_fraction * z_ij),
                   |z_i - z_j| / z_ij / damp_tol,  (1 - MAC(l_i, l_j)) / vec_tol)
 
-   cut at 1 (``f_ij``, ``z_ij`` pair means): two poles belong together only when they agree in
+   capped at 2 and cut at 1 (``f_ij``, ``z_ij`` pair means; pairs that cannot be within 1 are
+   not computed and count as 2): two poles belong together only when they agree in
    frequency (to 0.2 % or a fifth of zeta, i.e. a tenth of the half-power bandwidth, whichever
    is larger), damping (loosely) and participation vector.  Clusters that damping scatter split
    (medians agree in frequency and participation, few shared orders: one mode gives one pole
@@ -130,9 +134,9 @@ class SelectedPoles:
                              rejected=tuple(self.rejected) + tuple(extra_rejected), n_noise_poles=self.n_noise_poles)
 
 
-def _distance(f, z, l, freq_tol, damp_tol, vec_tol, bw_fraction):
-    """Condensed pairwise distance (vectorised)."""
-    i, j = np.triu_indices(len(f), k=1)
+def _distance(f, z, l, freq_tol, damp_tol, vec_tol, bw_fraction, pairs=None):
+    """Condensed pairwise distance (vectorised); or the distance of the index ``pairs`` (i, j) only."""
+    i, j = np.triu_indices(len(f), k=1) if pairs is None else pairs
     zm = 0.5 * (np.abs(z[i]) + np.abs(z[j]))
     tol = np.maximum(freq_tol, bw_fraction * zm)
     df = np.abs(f[i] - f[j]) / (0.5 * (f[i] + f[j])) / tol
@@ -148,30 +152,85 @@ def _distance(f, z, l, freq_tol, damp_tol, vec_tol, bw_fraction):
 
 
 def _merge_split_clusters(groups, f, z, l, o, freq_tol, vec_tol, bw_fraction, max_overlap=0.2):
-    """Join clusters of one mode that damping scatter split apart (see the module doc)."""
+    """Join clusters of one mode that damping scatter split apart (see the module doc).
+
+    The medians of each cluster are computed once and updated for the merged cluster only.
+    """
     groups = list(groups)
-    while True:
-        big = [k for k, g in enumerate(groups) if len(g) >= 2]
-        if len(big) < 2:
-            return groups
-        fm = np.array([np.median(f[groups[k]]) for k in big])
-        zm = np.array([np.median(z[groups[k]]) for k in big])
-        lm = np.array([l[groups[k][np.argmin(np.abs(f[groups[k]] - fm[i]))]] for i, k in enumerate(big)])
+    big = [g for g in groups if len(g) >= 2]
+    small = [g for g in groups if len(g) < 2]
+
+    def stats(g):
+        fm = float(np.median(f[g]))
+        return fm, float(np.median(z[g])), l[g[np.argmin(np.abs(f[g] - fm))]]
+
+    st = [stats(g) for g in big]
+    while len(big) >= 2:
+        fm = np.array([x[0] for x in st])
+        zm = np.array([x[1] for x in st])
+        lm = np.array([x[2] for x in st])
         d = _distance(fm, zm, lm, freq_tol, None, vec_tol, bw_fraction)
         i, j = np.triu_indices(len(big), k=1)
         cand = np.flatnonzero(d < 1)
         best = None
         for c in cand[np.argsort(d[cand], kind="stable")]:
-            a, b = groups[big[i[c]]], groups[big[j[c]]]
-            oa, ob = set(o[a].tolist()), set(o[b].tolist())
+            ga, gb = big[i[c]], big[j[c]]
+            oa, ob = set(o[ga].tolist()), set(o[gb].tolist())
             if len(oa & ob) <= max_overlap * min(len(oa), len(ob)):
-                best = (big[i[c]], big[j[c]])
+                best = (int(i[c]), int(j[c]))
                 break
         if best is None:
-            return groups
+            break
         a, b = best
-        groups[a] = np.concatenate([groups[a], groups[b]])
-        del groups[b]
+        big[a] = np.concatenate([big[a], big[b]])
+        st[a] = stats(big[a])
+        del big[b], st[b]
+    return big + small
+
+
+def _reach_factor(z, freq_tol, bw_fraction, damp_tol):
+    """Per pole (frequency-sorted): the factor beyond which no higher pole is within 1 of it."""
+    zs = np.abs(z)
+    if damp_tol is not None and damp_tol < 2:
+        c = (1 + damp_tol / 2) / (1 - damp_tol / 2)
+        zpair = 0.5 * (1 + c) * zs
+    else:
+        zpair = 0.5 * (zs + (float(np.max(zs)) if len(zs) else 0.0))
+    t = np.minimum(np.maximum(freq_tol, bw_fraction * zpair), 1.9)
+    return (1 + t / 2) / (1 - t / 2) * (1 + 1e-12)
+
+
+def _segment_distance(f, z, l, freq_tol, damp_tol, vec_tol, bw_fraction):
+    """Condensed distance of frequency-sorted poles, computed only for the pairs within reach
+    (:func:`_reach_factor`); every other pair gets 2 (> 1, never joined below the cut)."""
+    n = len(f)
+    reach = f * _reach_factor(z, freq_tol, bw_fraction, damp_tol)
+    last = np.searchsorted(f, reach, side="right") - 1  # highest j that may be within 1 of i
+    cnt = np.maximum(last - np.arange(n), 0)
+    i = np.repeat(np.arange(n), cnt)
+    start = np.cumsum(cnt) - cnt
+    j = i + 1 + (np.arange(len(i)) - np.repeat(start, cnt))
+    d = np.full(n * (n - 1) // 2, 2.0)
+    if len(i):
+        k = n * i - i * (i + 1) // 2 + (j - i - 1)
+        d[k] = np.minimum(_distance(f, z, l, freq_tol, damp_tol, vec_tol, bw_fraction, pairs=(i, j)), 2.0)
+    return d
+
+
+def _segments(f, z, freq_tol, bw_fraction, damp_tol):
+    """Split the frequency-sorted poles where no pair across the split can be closer than 1 in the
+    cluster distance: average linkage never joins across such a split, so clustering the segments
+    one by one gives the same clusters as clustering all poles at once.
+
+    A pair (i, j) with f_i <= f_j is within 1 only if its damping ratios agree to ``damp_tol``,
+    i.e. z_j <= c z_i with c = (1 + damp_tol / 2) / (1 - damp_tol / 2), so its frequency tolerance
+    is at most T_i = max(freq_tol, bw_fraction (1 + c) z_i / 2), and f_j <= f_i (1 + T_i/2) / (1 - T_i/2).
+    """
+    srt = np.argsort(f, kind="stable")
+    fs = f[srt]
+    reach = np.maximum.accumulate(fs * _reach_factor(z[srt], freq_tol, bw_fraction, damp_tol))
+    cut = np.flatnonzero(fs[1:] > reach[:-1]) + 1
+    return np.split(srt, cut)
 
 
 def select_poles(
@@ -227,7 +286,15 @@ def select_poles(
         keep &= flags[c]
     keep &= stab.frequency_hz > max(f_min_hz, 0.0)
     keep &= (stab.frequency_hz >= stab.f_lo_hz) & (stab.frequency_hz <= stab.f_hi_hz)
+    n_any = int(np.count_nonzero(keep))
+    # poles damped beyond twice the damping range can only form columns the damping criterion rejects
+    keep &= np.abs(stab.damping_ratio) <= 2 * damping_range[1]
     idx = np.flatnonzero(keep)
+    if idx.size == 0 and n_any:
+        raise SolverError(
+            f"select_poles: the {n_any} stable poles in {stab.f_lo_hz:g}..{stab.f_hi_hz:g} Hz are all damped "
+            f"more than {2 * damping_range[1]:.0%}; check the data"
+        )
     if idx.size == 0:
         raise SolverError(
             f"select_poles: no stable pole in {stab.f_lo_hz:g}..{stab.f_hi_hz:g} Hz over "
@@ -241,13 +308,18 @@ def select_poles(
     l = stab.participation[idx]
     o = stab.order[idx]
     sfull = stab.stable[idx]
-    if idx.size == 1:
-        labels = np.array([1])
-    else:
-        d = _distance(f, z, l, freq_tol, damp_tol, vec_tol, bw_fraction)
+    clusters = []
+    for seg in _segments(f, z, freq_tol, bw_fraction, damp_tol):
+        if seg.size == 1:
+            clusters.append(seg)
+            continue
+        d = _segment_distance(f[seg], z[seg], l[seg], freq_tol, damp_tol, vec_tol, bw_fraction)
         labels = fcluster(linkage(d, method="average"), t=1.0, criterion="distance")
-    groups = _merge_split_clusters([np.flatnonzero(labels == c) for c in np.unique(labels)], f, z, l, o,
-                                   freq_tol, vec_tol, bw_fraction)
+        srt = np.argsort(labels, kind="stable")
+        bounds = np.flatnonzero(np.diff(labels[srt])) + 1
+        clusters += [np.sort(seg[g]) for g in np.split(srt, bounds)]
+    clusters.sort(key=lambda g: int(g[0]))
+    groups = _merge_split_clusters(clusters, f, z, l, o, freq_tol, vec_tol, bw_fraction)
     cols, rejected, n_noise = [], [], 0
     for mem in groups:
         ords = np.unique(o[mem])
