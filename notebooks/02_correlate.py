@@ -212,5 +212,45 @@ display(Image(filename=PICTURES / "comac.png"))
 # Known answer: the as-built housing differs from the model in its top plate (3.9 % thinner)
 # and the two masses on it (labelled), and only by 2 % in the side walls. The lowest CoMAC
 # values lie on the top plate, in Z, next to the two masses (and on the rear end wall); the
-# side walls correlate well. Updating the FE model's top-plate thickness and masses until
-# Table 2 agrees is the next step (emacorr issue #12).
+# side walls correlate well.
+#
+# ## Updating the FE model
+#
+# CoMAC points at the top plate and its fittings, so those become the updating parameters:
+# the top and side plate thicknesses and a lumped mass at the filler cap's position (start
+# 0 kg). `emacorr.update` re-pairs the modes by MAC at every step and fits the paired
+# frequencies and MACs by regularised Gauss-Newton with the analytic sensitivities. To keep
+# this notebook under a minute it runs on a coarse 20 mm FE mesh; the coarse mesh's own
+# stiffness error then goes into the parameters too (`emacorr update` on the default
+# 12.5 mm mesh is the real run; the tests of `tests/update/` show it).
+
+# %%
+from emacorr.fe import LumpedMass
+from emacorr.update import make_parameter, update
+
+coarse = load_config(element_size_m=0.02).with_(masses=(LumpedMass("oil_filler_cap", (0.06, -0.08, 0.22), 0.0),))
+params = [make_parameter(coarse, "thickness.top_m"), make_parameter(coarse, "thickness.side_m"),
+          make_parameter(coarse, "masses.oil_filler_cap.mass_kg", 0.0, 0.5)]
+updated = update(coarse, params, test_modes, test_geometry=test_geometry)
+print(f"{updated.iterations} iterations, {updated.fe_solves} FE solves, converged: {updated.converged} "
+      f"({updated.stop_reason}), {updated.elapsed_s:.0f} s")
+as_built = [info["as_built_changes"]["t_top_m"], info["as_built_changes"]["t_side_m"],
+            sum(m["mass_kg"] for m in info["as_built_masses"])]
+pd.DataFrame({"parameter": [q.key for q in updated.parameters], "start": updated.start, "updated": updated.values,
+              "std": updated.std, "as-built (truth)": as_built})
+
+# %%
+before, after = updated.before, updated.after
+fig, ax = plt.subplots(figsize=(9, 3.8), layout="constrained")
+x = np.arange(len(before))
+ax.bar(x - 0.2, 100 * before.freq_error, 0.4, label=f"nominal model (largest {100 * np.abs(before.freq_error).max():.1f} %)")
+ax.bar(x + 0.2, 100 * after.freq_error, 0.4, label=f"updated (largest {100 * np.abs(after.freq_error).max():.1f} %)")
+ax.set_xticks(x, [f"{test_modes.frequency_hz[i]:.0f}" for i in before.test_index], rotation=45)
+ax.set_xlabel("test mode (Hz)")
+ax.set_ylabel("FE - test (%)")
+ax.axhspan(-1, 1, color="0.9", zorder=0)
+ax.legend()
+ax.grid(True, axis="y", alpha=0.3)
+ax.set_title("paired frequencies before and after updating (coarse mesh)")
+plt.show()
+print(f"mean MAC of the pairs: {before.mac.mean():.3f} before, {after.mac.mean():.3f} after")

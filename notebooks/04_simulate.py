@@ -122,7 +122,8 @@ with warnings.catch_warnings():
     corr = correlate(fit(test.frf, band_hz=(400.0, 3000.0), max_order=90).normal_modes, fe_modes,
                      test_geometry=test.geometry, fe_geometry=model.geometry)
 reduced = choose_modes(fe_modes, corr, freq_tol_pct=5.0, min_mac=0.6).modes
-system = reduce(assemble(build_rig(rig, casing_modes=reduced)), rig.rotor_mode_cutoff_hz)
+gearbox = build_rig(rig, casing_modes=reduced)
+system = reduce(assemble(gearbox), rig.rotor_mode_cutoff_hz)
 print(f"{len(reduced)} casing modes:", np.round(reduced.frequency_hz, 0))
 print(f"reduced system: {system.M.shape[0]} coordinates (rotor modes up to {rig.rotor_mode_cutoff_hz:g} Hz, casing "
       f"modes, static residual coordinates)")
@@ -205,8 +206,44 @@ for ax, rpm in zip(axes, (1500.0, 5500.0)):
 plt.show()
 
 # %% [markdown]
+# ## Against operating data
+#
+# The paper compared its predicted spectra with accelerometer measurements during operation.
+# Those are not public; `measurements/data/operating_asbuilt.h5` is a **synthetic** operating
+# measurement instead: the simulator run on the as-built housing's modes (the housing of the
+# virtual modal test), sampled at 25.6 kHz with sensor noise, a small speed ripple and a
+# tachometer (recipe in `measurements/README.md`). So the comparison below shows what the
+# nominal model's errors (notebook 2) do to the predicted noise. The measured records are
+# order-tracked with the tachometer (resampled to the shaft angle), the prediction is this
+# notebook's sweep, and sensors are matched by their DOF labels.
+
+# %%
+import tempfile
+
+from emacorr.operating import order_track, read_run
+from emacorr.operating.compare import compare_orders
+from emacorr.operating.plots import plot_order_comparison
+from emacorr.operating.predicted import predicted_orders, read_predicted, write_sweep_time
+
+measured = read_run(DATA / "operating_asbuilt.h5")  # speed of each record from its tachometer channel
+print(measured)
+orders = (28.0, 56.0)  # the 1st and 2nd mesh orders
+prediction = Path(tempfile.mkdtemp(prefix="emacorr-nb04-")) / "time_histories.h5"
+write_sweep_time(prediction, result, gearbox.casing.sensor_dofs)  # as `emacorr simulate --time-histories`
+comparison = compare_orders(order_track(measured, orders), predicted_orders(read_predicted(prediction), orders))
+for line in comparison.peak_lines():
+    print(line)
+fig, axes = plt.subplots(1, 3, figsize=(15, 4), layout="constrained")
+for ax, name in zip(axes, comparison.sensors):
+    plot_order_comparison(comparison, comparison.sensors.index(name), 0, ax=ax)
+    ax.set_yscale("log")
+plt.show()
+
+# %% [markdown]
 # The sweep's 500 rpm grid samples each resonance somewhere on its flank, so the amplitudes
 # above are not the peak values (`emacorr simulate --refine-peaks` converges them), and the
 # response at the mesh lines rests on the estimated mesh friction (mu = 0.05) and damping:
-# docs/sim.md shows how much they matter. The paper's measured spectra are not public, so
-# there is no measured operating data to compare with here.
+# docs/sim.md shows how much they matter. Against the (synthetic) operating data the nominal
+# model puts the top plate's first resonance where the nominal FE model has its first mode, about
+# 4 % above the as-built one: the measured peak is elsewhere, which is why notebook 2 updates
+# the FE model before the simulation is trusted.
