@@ -102,16 +102,19 @@ plt.show()
 # %% [markdown]
 # ## Stabilization
 #
-# Poly-reference least-squares complex frequency (pLSCF) poles for model orders 2-40 in the
-# band 80-500 Hz. A pole is stable when its frequency, damping and participation vector
-# repeat from one order to the next; the automatic selection clusters the stable columns
-# into modes (red lines).
+# Poly-reference least-squares complex frequency (pLSCF) poles over a range of model orders in
+# the band 80-500 Hz. The order range is planned from the data (band, lines, references, a
+# CMIF mode count) unless `max_order=` is given. A pole is stable when its frequency, damping
+# and participation vector repeat from one order to the next; the automatic selection turns
+# the stable columns into modes (red lines).
 
 # %%
 from emacorr.report.ema_plots import plot_stabilization
 
 BAND_HZ = (80.0, 500.0)
-result = fit(frf, band_hz=BAND_HZ, max_order=40)
+result = fit(frf, band_hz=BAND_HZ)
+print(f"model orders {result.stabilization.order.min()}-{result.stabilization.order.max()}, "
+      f"{len(result.modes)} modes")
 fig, ax = plt.subplots(figsize=(10, 5), layout="constrained")
 plot_stabilization(result.stabilization, frequency_hz=result.band_frf.frequency_hz, curve=result.cmif[0],
                    selected_hz=result.modes.frequency_hz, ax=ax,
@@ -159,12 +162,12 @@ plt.show()
 #
 # An engineer picks the band by eye, so the answer must not depend on it: the same physical
 # modes, within 0.1 % in frequency (emacorr issue #10), for any band that holds them away
-# from its edges. The same fit (same orders, same tolerances) in four bands; each mode of the
-# 80-500 Hz fit is looked up in the others (nearest mode within 3 %; "-" = not found).
+# from its edges. The same call (default options) in four bands; each mode of the 80-500 Hz
+# fit is looked up in the others (nearest mode within 3 %; NaN = not found).
 
 # %%
 bands = [(80.0, 500.0), (60.0, 600.0), (100.0, 480.0), (50.0, 1000.0)]
-fits = {b: fit(frf, band_hz=b, max_order=40) for b in bands}
+fits = {b: fit(frf, band_hz=b) for b in bands}
 ref = fits[bands[0]].modes.frequency_hz
 found = pd.DataFrame(index=pd.Index(ref.round(2), name="mode of the 80-500 Hz fit (Hz)"))
 for (lo, hi), r in fits.items():
@@ -172,7 +175,8 @@ for (lo, hi), r in fits.items():
     j = np.argmin(np.abs(f[:, None] - ref[None, :]), axis=0)
     f_near = np.where(np.abs(f[j] - ref) / ref < 0.03, f[j], np.nan)
     found[f"{lo:g}-{hi:g} Hz"] = f_near
-    print(f"{lo:6g}-{hi:<6g} Hz: {len(f)} modes, reconstruction error {r.reconstruction.overall:.1%}")
+    print(f"{lo:6g}-{hi:<6g} Hz: orders up to {r.stabilization.order.max()}, {len(f)} modes "
+          f"({', '.join(f'{x:.1f}' for x in f)} Hz), reconstruction error {r.reconstruction.overall:.1%}")
 shift_pct = 100 * (found.to_numpy() - ref[:, None]) / ref[:, None]
 found.round(2)
 

@@ -74,8 +74,9 @@ plt.show()
 # ## Test modes
 #
 # Identified as in notebook 1 (pLSCF, stabilization, LSFD) in the paper's 0-3 kHz range
-# above the first housing mode, 400-3000 Hz; with one reference the pLSCF needs high orders
-# (90). The real normal modes (unit modal mass from the driving point) go on to the
+# above the first housing mode, 400-3000 Hz, with the default options: with one reference the
+# pLSCF needs high orders, and the fit plans them from the data. The real normal modes (unit
+# modal mass from the driving point) go on to the
 # correlation. Since the test is synthetic, the identification can be checked against the
 # as-built model's own modes (`housing_asbuilt_modes.uff`).
 
@@ -83,8 +84,10 @@ plt.show()
 from emacorr.correlate import mac
 from emacorr.ema import fit
 
-result = fit(frf, band_hz=(400.0, 3000.0), max_order=90)
+result = fit(frf, band_hz=(400.0, 3000.0))
 test_modes = result.normal_modes
+print(f"model orders {result.stabilization.order.min()}-{result.stabilization.order.max()}: {len(test_modes)} modes, "
+      f"FRF reconstruction error {result.reconstruction.overall:.1%}")
 truth = emacorr.read(DATA / "housing_asbuilt_modes.uff").modes.band(400.0, 3000.0)
 nearest = np.argmin(np.abs(test_modes.frequency_hz[:, None] - truth.frequency_hz[None, :]), axis=1)
 pd.DataFrame({

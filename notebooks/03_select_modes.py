@@ -44,13 +44,14 @@ from emacorr.fe import build_housing, load_config, solve_band
 ROOT = next(p for p in (Path.cwd(), *Path.cwd().parents) if (p / "measurements" / "data").is_dir())
 DATA = ROOT / "measurements" / "data"
 
-# the chain of notebook 2, without the pictures: test modes, FE modes, correlation
+# the chain of notebook 2, without the pictures: test modes, FE modes, correlation; the fit at
+# order 90 as the bundled study file (notebook 2's default order planning finds the same modes)
 test = emacorr.io.read_many([DATA / "housing_test_frf.uff", DATA / "housing_test_geometry.uff"])
-test_modes = fit(test.frf, band_hz=(400.0, 3000.0), max_order=90).normal_modes
 model = build_housing(load_config())
 fe_modes = solve_band(model, 0.0, 3000.0)
 with warnings.catch_warnings():
-    warnings.simplefilter("ignore")  # the two base-plate modes no sensor sees (notebook 2)
+    warnings.simplefilter("ignore")  # the order-90 note and the two base-plate modes no sensor sees (notebook 2)
+    test_modes = fit(test.frf, band_hz=(400.0, 3000.0), max_order=90).normal_modes
     corr = correlate(test_modes, fe_modes, test_geometry=test.geometry, fe_geometry=model.geometry)
 print(f"{len(test_modes)} test modes, {len(fe_modes)} FE modes, {len(corr.pairing)} pairs")
 
@@ -144,52 +145,65 @@ summary
 # %% [markdown]
 # ## What the truncation costs
 #
-# The test of a mode set is the response it predicts. `emacorr.sim.orders` runs the rig's
-# speed sweep with a given casing mode set (plus the static residual flexibility of the modes
-# left out, from the FE stiffness) and returns the mesh-order lines at the three casing
-# accelerometers; the reference is the rig's converged casing (all FE modes up to 1.25 x the
-# 2nd mesh harmonic at the top speed, about 7 kHz). The truncation error is the largest
-# |dB| difference over the speeds. To keep this notebook fast it uses only the two speeds
-# where the paper saw resonances, 1500 and 5500 rpm, and one recorded revolution after the
-# run-in (the response is periodic in a revolution, so its mesh-order lines are exact over one).
+# The test of a mode set is the response it predicts. `emacorr.sim.dominance` sweeps the rig
+# once with the converged reference casing (every FE mode up to 1.25 x the 2nd mesh harmonic at
+# the top speed, about 7 kHz, plus the static residual flexibility from the FE stiffness) and
+# splits the three accelerometers' mesh-order lines into the contributions of the casing
+# modes. A subset's lines then follow by algebra: its modes in full, the modes left out by their
+# static part (the residual flexibility keeps it), under the reference's bearing forces. The
+# truncation error of a set is the largest |dB| difference from the reference over the speeds
+# (lines more than 20 dB below the largest of their sensor and order left out). The sweep runs
+# the study's 500-6000 rpm in 500 rpm steps with one recorded revolution after the run-in (the
+# response is periodic in a revolution, so its mesh-order lines are exact over one).
 
 # %%
 from dataclasses import replace
 
 from emacorr.sim import load_rig
-from emacorr.sim.orders import casing_order_amplitudes, truncation_error_db
+from emacorr.sim.dominance import explain, modal_contributions, set_report, smallest_set
 
 rig = load_rig()
-speeds = np.array([1500.0, 5500.0])
-options = replace(rig.run, record_revolutions=1)
-kw = dict(config=rig, speeds_rpm=speeds, orders=(1, 2), options=options)
-reference = casing_order_amplitudes(None, **kw)
-print(f"reference: {reference.n_casing_modes} casing modes + {reference.n_casing_static} static coordinates")
-errors = []
-for name, sel in [*candidates.items(), ("all 0-3 kHz", None)]:
-    modes = fe_modes if sel is None else sel.modes
-    err = truncation_error_db(casing_order_amplitudes(modes, **kw), reference)
-    for o, order in enumerate(reference.orders):
-        errors.append({"set": name, "modes": len(modes), "mesh harmonic": order,
-                       **{s: round(float(e), 1) for s, e in zip(reference.sensor_names, err[o])}})
-table = pd.DataFrame(errors).set_index(["set", "modes", "mesh harmonic"])
-for order, part in table.groupby(level="mesh harmonic"):
-    print(f"mesh harmonic {order}: truncation error {part.to_numpy().min():.1f} to {part.to_numpy().max():.1f} dB "
-          "over the sets and sensors")
-fig, axes = plt.subplots(1, len(reference.orders), figsize=(12, 3.8), layout="constrained", sharey=True)
-for ax, order in zip(axes, reference.orders):
-    part = table.xs(order, level="mesh harmonic").droplevel("modes")
-    part.plot.barh(ax=ax, legend=order == reference.orders[0])
-    ax.set_xlabel("truncation error (dB, largest over 1500 and 5500 rpm)")
-    ax.set_title(f"mesh harmonic {order}")
-    ax.grid(True, axis="x", alpha=0.3)
+reference = modal_contributions(rig, speeds_rpm=np.arange(500.0, 6001.0, 500.0),
+                                options=replace(rig.run, record_revolutions=1))
+print(f"reference: {reference.source}, mesh harmonics {reference.orders}")
+# the reference modes are the same FE housing's modes solved further up: position r = FE mode r + 1
+sets = {name: sel.fe_index for name, sel in candidates.items()}
+sets["all 0-3 kHz"] = np.arange(len(fe_modes))
+dominant, history = smallest_set(reference, 3.0)  # greedy: the smallest set within 3 dB found
+sets["dominant within 3 dB (any reference mode)"] = dominant
+reports = [set_report(reference, idx, name) for name, idx in sets.items()]
+errors = pd.DataFrame([row for r in reports for row in r.rows()])
+table = errors.pivot_table(index=["Set", "Modes", "Order"], columns="Sensor", values="Truncation error (dB)", sort=False)
+print("dominant set, FE modes:", ", ".join(str(j + 1) for j in dominant))
+table.round(1)
+
+# %%
+fig, ax = plt.subplots(figsize=(10, 3.6), layout="constrained")
+names = [f"{r.label} ({len(r.fe_modes)})" for r in reports]
+for o, order in enumerate(reference.orders):
+    ax.barh(np.arange(len(reports)) + 0.2 * (1 - 2 * o), [max(r.error_db[o]) for r in reports], 0.4,
+            label=f"mesh harmonic {order}")
+ax.set_yticks(range(len(reports)), names)
+ax.invert_yaxis()
+ax.axvline(3.0, color="k", ls=":", lw=0.8)
+ax.set_xlabel("truncation error, worst sensor and speed (dB)")
+ax.legend()
+ax.grid(True, axis="x", alpha=0.3)
 plt.show()
-table
 
 # %% [markdown]
-# Read the table per mesh harmonic. The first (the mesh frequency: 700 Hz at 1500 rpm,
-# 2567 Hz at 5500 rpm) lies inside the 0-3 kHz band of every candidate. The second (1400 and
-# 5133 Hz) lies above 3 kHz at 5500 rpm, where only the reference has modes: there a
-# 0-3 kHz set, however chosen, is only as good as its static residual. Correlation tells which
-# modes are right; only this error tells whether the set is enough, and it is what to quote
-# with a reduced model.
+# Why each 0-3 kHz FE mode matters to the response, by its dominance (how much the lines change
+# when it alone is left out of the reference), set beside the paper's rule:
+
+# %%
+why = explain(reference, paper.fe_index)
+pd.DataFrame({"FE mode": np.arange(1, len(fe_modes) + 1), "FE (Hz)": fe_modes.frequency_hz.round(1),
+              "paper's rule": np.where(np.isin(np.arange(len(fe_modes)), paper.fe_index), "kept", "out"),
+              "dominance": [why[r] for r in range(len(fe_modes))]})
+
+# %% [markdown]
+# Read the tables per mesh harmonic. The first (the mesh frequency, 233-2800 Hz over the sweep)
+# lies inside the 0-3 kHz band; the second reaches 5.6 kHz at 6000 rpm, above it, where only the
+# reference has modes, so a 0-3 kHz set, however chosen, is only as good as its static residual
+# there. Correlation tells which modes are right; only the truncation error tells whether the set
+# is enough, and it is what to quote with a reduced model.

@@ -102,7 +102,8 @@ pd.DataFrame(rows)
 # ## The casing: the reduced mode set
 #
 # The chain of notebooks 2 and 3 in one cell: identify the test modes, solve the FE housing,
-# correlate, keep the FE modes paired within 5 % (the paper's rule). The simulator couples
+# correlate, keep the FE modes paired within 5 % (the paper's rule; the fit at order 90 as the
+# bundled study file). The simulator couples
 # them to the shafts at the bearing bores, adds the static residual flexibility of the FE
 # modes left out, and reads the casing acceleration at the three accelerometer positions.
 
@@ -118,7 +119,7 @@ test = emacorr.io.read_many([DATA / "housing_test_frf.uff", DATA / "housing_test
 model = build_housing(load_config())
 fe_modes = solve_band(model, 0.0, 3000.0)
 with warnings.catch_warnings():
-    warnings.simplefilter("ignore")  # the base-plate modes no sensor sees (notebook 2)
+    warnings.simplefilter("ignore")  # the order-90 note and the base-plate modes no sensor sees (notebook 2)
     corr = correlate(fit(test.frf, band_hz=(400.0, 3000.0), max_order=90).normal_modes, fe_modes,
                      test_geometry=test.geometry, fe_geometry=model.geometry)
 reduced = choose_modes(fe_modes, corr, freq_tol_pct=5.0, min_mac=0.6).modes

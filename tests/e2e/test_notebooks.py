@@ -53,9 +53,11 @@ PROBES = {
     "03_select_modes": (
         't2 = corr.table2()\n'
         'diff = (t2["Analytical (Hz)"] - t2["Experimental (Hz)"]) / t2["Experimental (Hz)"]\n'
-        'ok = t2[(100 * diff.abs() <= 5.0) & (t2["MAC"] >= 0.6)]\n'
+        'mac_col = next(c for c in t2.columns if c.startswith("MAC"))\n'
+        'ok = t2[(100 * diff.abs() <= 5.0) & (t2[mac_col] >= 0.6)]\n'
         'print(json.dumps({"kept": (paper.fe_index + 1).tolist(), "rule": sorted(ok["FE mode"].tolist()),'
-        ' "share_sums": share.sum(axis=1).tolist(), "n_errors": len(errors)}))'),
+        ' "share_sums": share.sum(axis=1).tolist(),'
+        ' "err": {r.label: r.max_error_db for r in reports}, "history": history}))'),
     "04_simulate": (
         'print(json.dumps({"contact_ratio": g.contact_ratio, "base_pitch_mm": 1e3 * g.base_pitch_m,'
         ' "ste": rows, "rpm": result.speeds_rpm.tolist(), "mesh_hz": mesh_hz.tolist(), "amp": amp.tolist(),'
@@ -134,7 +136,10 @@ def test_03_select_modes(kernel):
     _, r = _executed("03_select_modes", kernel)
     assert r["kept"] == r["rule"] and len(r["kept"]) >= 8
     np.testing.assert_allclose(r["share_sums"], 1.0, rtol=1e-9)
-    assert r["n_errors"] == 6  # 3 candidate sets x mesh harmonics 1, 2
+    # the greedy set meets its 3 dB bound; all 22 modes of 0-3 kHz cannot (the 2nd mesh harmonic
+    # reaches 5.6 kHz: FACTS.md, "a model that claims the harmonics needs modes beyond 3 kHz")
+    assert r["err"]["dominant within 3 dB (any reference mode)"] <= 3.0 + 1e-9
+    assert r["err"]["all 0-3 kHz"] > 3.0
 
 
 @pytest.mark.slow
