@@ -383,8 +383,11 @@ class _Coupled:
 
     ``E`` is what the mesh does beyond its mean stiffness and damping: the transmission-error and
     friction excitation (plus the stiffness modulation acting on the response, a second-order
-    term).  It acts on rotor coordinates only; its casing rows are the check ``casing_residue``
-    (zero for an exact record).  A subset S leaves the other casing modes as massless, undamped
+    term).  It acts on rotor coordinates; its casing rows, the check ``casing_residue``, are what
+    the reduced model the sweep integrated (rotor basis with static coordinates, condensed
+    residual flexibility) differs by from the physical matrices ``Z`` is built from.  They are
+    kept in ``E`` (acting on the casing coordinates, where they are), so that the full set
+    reproduces the reference exactly.  A subset S leaves the other casing modes as massless, undamped
     coordinates of stiffness ``w_r^2`` -- exactly their static compliance, which the residual
     flexibility of S holds -- and the bearing dampers act on the modal part of S only, as in
     :func:`emacorr.sim.model.assemble`.
@@ -434,6 +437,7 @@ class _Coupled:
         E = np.einsum("ovij,ovj->ovi", Z, U)
         residue = float(np.abs(E[..., c]).max()) / max(float(np.abs(E[..., :nr]).max()), 1e-300)
         Ea = E[..., ai]
+        Ec = E[..., c]   # the residue: kept, so that the full set reproduces the reference exactly
         Cn = Ct - Cd                                   # without the bearing dampers' casing terms ...
         Cn[np.ix_(ai, ai)] += Cd[np.ix_(ai, ai)]       # ... (their rotor-rotor part does not depend on S)
         Cn[c, c] -= zw
@@ -450,7 +454,7 @@ class _Coupled:
         X = np.linalg.solve(Zaa, rhs)
         P, P1, e = X[..., :nc], X[..., nc:2 * nc], X[..., 2 * nc]
         Q = (C0 @ P, C0 @ P1, C1 @ P, C1 @ P1)
-        ce = (np.einsum("ovij,ovj->ovi", C0, e), np.einsum("ovij,ovj->ovi", C1, e))
+        ce = (np.einsum("ovij,ovj->ovi", C0, e) - Ec, np.einsum("ovij,ovj->ovi", C1, e))
         Sa = phys.sensor_rows[:, ai]
         return cls(D0, dmass, Dd, Q, ce, phys.sensor_rows[:, c], np.einsum("sj,ovj->ovs", Sa, e),
                    (np.einsum("sj,ovjc->ovsc", Sa, P), np.einsum("sj,ovjc->ovsc", Sa, P1)), w, residue)

@@ -35,13 +35,15 @@ def rig():
 def test_reference_splits_exactly_into_modal_contributions(rig):
     """The recorded sensor phasors equal the sum of phi_sr x (recorded modal acceleration) -- two
     separate records of the same sweep -- and the mesh excitation E = Z U has no casing rows (no
-    external force acts on the casing), to the record's periodicity."""
+    external force acts on the casing) but what the reduced model differs by from the physical one
+    (1e-4 of its rotor rows here)."""
     _, c = rig
     assert not c.residual
     np.testing.assert_allclose(c.contributions().sum(axis=-1), c.total, atol=1e-9 * np.abs(c.total).max())
     assert c.linear.casing_residue < 1e-3
-    np.testing.assert_allclose(np.abs(c.predict_phasor(np.ones(c.n_modes, bool))), np.abs(c.total),
-                               rtol=1e-3, atol=1e-4 * np.abs(c.total).max())
+    # the full set reproduces the reference (E = Z U carries its casing residue along)
+    np.testing.assert_allclose(c.predict_phasor(np.ones(c.n_modes, bool)), c.total, rtol=1e-8,
+                               atol=1e-10 * np.abs(c.total).max())
 
 
 def test_predicted_subset_lines_match_the_transient_sweep_of_that_subset(rig):
