@@ -98,7 +98,9 @@ def synthesize(frequency_hz, poles, residues, upper, lower, kind: str) -> np.nda
     g = 1.0 / (jw[None, :] - poles[:, None])  # (n_m, n_f)
     gc = 1.0 / (jw[None, :] - np.conj(poles)[:, None])
     R = np.asarray(residues)
-    h = np.einsum("oim,mf->oif", R, g) + np.einsum("oim,mf->oif", np.conj(R), gc)
+    n_o, n_i, n_m = R.shape
+    R2 = R.reshape(n_o * n_i, n_m)
+    h = (R2 @ g + np.conj(R2) @ gc).reshape(n_o, n_i, len(w))  # two complex matrix products
     with np.errstate(divide="ignore", invalid="ignore"):
         low = np.where(w > 0, 1.0 / np.where(w > 0, jw, 1.0) ** 2, 0.0)
     h = h + np.asarray(upper)[..., None] + np.asarray(lower)[..., None] * low[None, None, :]

@@ -157,8 +157,8 @@ def _merge_split_clusters(groups, f, z, l, o, freq_tol, vec_tol, bw_fraction, ma
     The medians of each cluster are computed once and updated for the merged cluster only.
     """
     groups = list(groups)
-    big = [g for g in groups if len(g) >= 2]
-    small = [g for g in groups if len(g) < 2]
+    big = [g for g in groups if len(g) >= 3]  # pairs and single poles are noise: never a column
+    small = [g for g in groups if len(g) < 3]
 
     def stats(g):
         fm = float(np.median(f[g]))
