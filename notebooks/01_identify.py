@@ -102,17 +102,17 @@ plt.show()
 # %% [markdown]
 # ## Stabilization
 #
-# Poly-reference least-squares complex frequency (pLSCF) poles over a range of model orders in
-# the band 80-500 Hz. The order range is planned from the data (band, lines, references, a
-# CMIF mode count) unless `max_order=` is given. A pole is stable when its frequency, damping
-# and participation vector repeat from one order to the next; the automatic selection turns
-# the stable columns into modes (red lines).
+# Poly-reference least-squares complex frequency (pLSCF) poles for model orders 2-40 in the
+# band 80-500 Hz, as `plate_study.toml` sets them (without `max_order=` the fit plans the
+# orders from the data; the last section compares the two). A pole is stable when its
+# frequency, damping and participation vector repeat from one order to the next; the automatic
+# selection turns the stable columns into modes (red lines).
 
 # %%
 from emacorr.report.ema_plots import plot_stabilization
 
 BAND_HZ = (80.0, 500.0)
-result = fit(frf, band_hz=BAND_HZ)
+result = fit(frf, band_hz=BAND_HZ, max_order=40)
 print(f"model orders {result.stabilization.order.min()}-{result.stabilization.order.max()}, "
       f"{len(result.modes)} modes")
 fig, ax = plt.subplots(figsize=(10, 5), layout="constrained")
@@ -162,31 +162,35 @@ plt.show()
 #
 # An engineer picks the band by eye, so the answer must not depend on it: the same physical
 # modes, within 0.1 % in frequency (emacorr issue #10), for any band that holds them away
-# from its edges. The same call (default options) in four bands; each mode of the 80-500 Hz
-# fit is looked up in the others (nearest mode within 3 %; NaN = not found).
+# from its edges. The same call in four bands, once with the study file's orders (2-40) and
+# once with the orders the fit plans from the data (the default); each mode of the 80-500 Hz,
+# order-40 fit is looked up in the others (nearest mode within 3 %; NaN = not found).
 
 # %%
 bands = [(80.0, 500.0), (60.0, 600.0), (100.0, 480.0), (50.0, 1000.0)]
-fits = {b: fit(frf, band_hz=b) for b in bands}
-ref = fits[bands[0]].modes.frequency_hz
+ref = result.modes.frequency_hz
 found = pd.DataFrame(index=pd.Index(ref.round(2), name="mode of the 80-500 Hz fit (Hz)"))
-for (lo, hi), r in fits.items():
-    f = r.modes.frequency_hz
-    j = np.argmin(np.abs(f[:, None] - ref[None, :]), axis=0)
-    f_near = np.where(np.abs(f[j] - ref) / ref < 0.03, f[j], np.nan)
-    found[f"{lo:g}-{hi:g} Hz"] = f_near
-    print(f"{lo:6g}-{hi:<6g} Hz: orders up to {r.stabilization.order.max()}, {len(f)} modes "
-          f"({', '.join(f'{x:.1f}' for x in f)} Hz), reconstruction error {r.reconstruction.overall:.1%}")
+for max_order, label in ((40, "orders 2-40"), (None, "default orders")):
+    for lo, hi in bands:
+        r = fit(frf, band_hz=(lo, hi), max_order=max_order)
+        f = r.modes.frequency_hz
+        j = np.argmin(np.abs(f[:, None] - ref[None, :]), axis=0)
+        found[f"{lo:g}-{hi:g} Hz, {label}"] = np.where(np.abs(f[j] - ref) / ref < 0.03, f[j], np.nan)
+        print(f"{label:>14}, {lo:4g}-{hi:<4g} Hz: orders up to {r.stabilization.order.max()}, {len(f)} modes "
+              f"({', '.join(f'{x:.1f}' for x in f)} Hz), reconstruction error {r.reconstruction.overall:.1%}")
 shift_pct = 100 * (found.to_numpy() - ref[:, None]) / ref[:, None]
-found.round(2)
+pd.DataFrame(shift_pct, index=found.index, columns=found.columns).round(3).T  # one row per band and order setting
 
 # %% [markdown]
-# The shift of each mode from its 80-500 Hz value, in per cent (NaN: not found). Read it as
-# it stands: a shift above 0.1 % or a NaN means the fit depends on the band. Beyond the
-# sweep's 60-500 Hz range the FRF is noise (coherence above), so the widest band also asks
-# the fit to ignore lines without excitation.
+# The table is the shift of each mode (columns) from its reference value, in per cent (NaN: not found).
+# Read it with the printout as it stands: a shift above 0.1 % or a NaN means the fit depends
+# on the band, and a mode count above five means poles that are not the plate's five modes
+# (the printout lists them; they are not in the table). Beyond the sweep's 60-500 Hz range the
+# FRF is noise (coherence above), so the widest band also asks the fit to ignore lines without
+# excitation.
 
 # %%
-print(f"largest shift {np.nanmax(np.abs(shift_pct)):.3f} %, "
-      f"modes not found: {int(np.isnan(shift_pct).sum())} of {shift_pct.size}")
-pd.DataFrame(shift_pct, index=found.index, columns=found.columns).round(3)
+for label in ("orders 2-40", "default orders"):
+    cols = [k for k, c in enumerate(found.columns) if c.endswith(label)]
+    print(f"{label}: largest shift {np.nanmax(np.abs(shift_pct[:, cols])):.3f} %, "
+          f"modes not found: {int(np.isnan(shift_pct[:, cols]).sum())} of {shift_pct[:, cols].size}")

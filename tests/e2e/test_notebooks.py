@@ -76,6 +76,7 @@ def kernel(tmp_path_factory):
         "display_name": "emacorr tests", "language": "python"}))
     with pytest.MonkeyPatch.context() as mp:
         mp.setenv("JUPYTER_PATH", str(base))
+        mp.setenv("JUPYTER_RUNTIME_DIR", str(base / "runtime"))  # connection files: no need for a writable HOME
         mp.delenv("MPLBACKEND", raising=False)  # as a user's Jupyter: the notebooks choose inline themselves
         yield KERNEL
 
@@ -119,7 +120,7 @@ def test_committed_notebook_is_its_source_executed(name):
 @pytest.mark.slow
 def test_01_identify(kernel):
     _, r = _executed("01_identify", kernel)
-    np.testing.assert_allclose(r["f"][:5], [128.0, 212.0, 269.0, 350.0, 456.0], rtol=0.03)
+    np.testing.assert_allclose(r["f"], [128.0, 212.0, 269.0, 350.0, 456.0], rtol=0.03)  # the mode table
 
 
 @pytest.mark.slow
