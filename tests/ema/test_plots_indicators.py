@@ -79,6 +79,16 @@ def test_plots_return_their_axes(mck):
     assert plot_frf_overlay(r.band_frf, r.synthesised, ax=axs[1, 0]) is axs[1, 0]
     assert plot_mif(r.band_frf.frequency_hz, mif(r.band_frf), ax=axs[1, 1]) is axs[1, 1]
     assert len(axs[1, 0].lines) == 8  # 4 measured + 4 synthesised
+    # issue #10: selected modes solid red, rejected columns dashed grey from their onset order up
+    from emacorr.ema.selection import RejectedColumn
+
+    rej = RejectedColumn(300.0, 0.01, 6, 12, 0.9, "short", "test")
+    ax = plot_stabilization(r.stabilization, selected_hz=r.modes.frequency_hz, rejected=[rej], band_hz=(100, 480))
+    sel_lines = [ln for ln in ax.lines if ln.get_color() == "tab:red"]
+    rej_lines = [ln for ln in ax.lines if ln.get_linestyle() == "--"]
+    assert len(sel_lines) == len(r.modes) and all(ln.get_linestyle() == "-" for ln in sel_lines)
+    assert len(rej_lines) == 1 and list(rej_lines[0].get_xdata()) == [300.0, 300.0]
+    assert rej_lines[0].get_ydata()[0] == 12
     from emacorr import ParameterError
 
     with pytest.raises(ParameterError, match="no coherence"):
