@@ -73,23 +73,28 @@ def _same_across_bands(found, f_tol=1e-3, mac_min=0.99):
 
 @pytest.fixture(scope="module")
 def noisy(mck):
-    return add_complex_noise(mck["frf"], 0.02, seed=3)
+    """2 % noise on every second response of the conftest system (52 of 104: half the cost)."""
+    frf = add_complex_noise(mck["frf"], 0.02, seed=3)
+    frf = frf.select(responses=frf.responses[::2])
+    return frf, mck["truth"].at(frf.responses)
 
 
-def test_synthetic_two_references_every_band(mck, noisy):
+def test_synthetic_two_references_every_band(noisy):
     """2 references, 2 % complex noise: all five bands give the true modes (the 0.4 % pair included)."""
-    found = [_check(fit(noisy, band_hz=b), mck["truth"], b) for b in SYN_BANDS]
+    frf, truth = noisy
+    found = [_check(fit(frf, band_hz=b), truth, b) for b in SYN_BANDS]
     assert sum(len(x) for x in found) >= 30
     _same_across_bands(found)
 
 
-def test_synthetic_one_reference_every_band(mck, noisy):
+def test_synthetic_one_reference_every_band(noisy):
     """1 reference, 2 % noise: the same, except the pair 0.4 % apart (a fifth of its half-power
     bandwidth): one reference cannot split it under 2 % noise to these tolerances (measured 0.3 %,
     MAC 0.4), so it is left out of the comparison."""
-    frf = noisy.select(references=noisy.references[[0]])
+    frf, truth = noisy
+    frf = frf.select(references=frf.references[[0]])
     pair = {2, 3}
-    found = [_check(fit(frf, band_hz=b), mck["truth"], b, skip=pair) for b in SYN_BANDS]
+    found = [_check(fit(frf, band_hz=b), truth, b, skip=pair) for b in SYN_BANDS]
     _same_across_bands(found)
 
 
