@@ -69,8 +69,23 @@ def run(args) -> int:
     mtr = order_track(run_, orders)
     ptr = predicted_orders(pred, orders)
     meas_name = ", ".join(args.measured)
+    try:  # the noise floor: half an order above each order holds no periodic content of the shafts
+        floor = order_track(run_, tuple(k + 0.5 for k in orders))
+    except ParameterError as exc:
+        log.info("no noise-floor estimate: %s", exc)
+        floor = None
     cmp = compare_orders(mtr, ptr, speed_tol_pct=args.speed_tol_pct, measured_name=meas_name,
-                         predicted_name=pred.source)
+                         predicted_name=pred.source, floor=floor)
+    if cmp.unused_measured_rpm:
+        u = cmp.unused_measured_rpm
+        warn(f"{len(u)} of {len(run_)} measured records are outside the predicted speeds and not compared "
+             f"({', '.join(f'{r:.0f}' for r in u[:8])}{' ...' if len(u) > 8 else ''} rpm); peaks are those of the "
+             f"compared speeds {cmp.speeds_rpm.min():.0f}-{cmp.speeds_rpm.max():.0f} rpm")
+    low = cmp.near_floor()
+    if low.any():
+        bad = sorted({f"{k:g}" for o, k in enumerate(cmp.orders) if low[o].any()}, key=float)
+        warn(f"{int(low.sum())} of {low.size} measured order amplitudes (orders {', '.join(bad)}) are within 10 dB of "
+             "the noise floor (the measured level half an order away): their ratios say nothing about the prediction")
     if cmp.dropped_rpm:
         warn(f"--speed-tol-pct {args.speed_tol_pct:g}: no measured record near {len(cmp.dropped_rpm)} of the "
              f"{len(pred.speeds_rpm)} predicted speeds ({', '.join(f'{r:g}' for r in cmp.dropped_rpm[:8])}"

@@ -178,7 +178,7 @@ def run(args) -> int:
 
         def reason(r: int) -> str:
             base = (paired.get(r) if r in set(idx.tolist()) else out.get(r)) if r < len(fe) else (
-                f"above the --fe file's band (up to {fe.frequency_hz.max():.0f} Hz)")
+                f"above the FE modes given to the correlation (--fe {args.fe}: up to {fe.frequency_hz.max():.0f} Hz)")
             return "; ".join(x for x in (base, why[r]) if x)
 
         f = ref.frequency_hz

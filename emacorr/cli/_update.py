@@ -139,7 +139,20 @@ def run(args) -> int:
     from ._correlate import _read_geometry, _read_modes
 
     _check(args)
-    out = check_out_file(args.out, option="--out", suffixes={".toml": "updated housing TOML"})
+    # --out writes the TOML with its tables and picture beside it: a missing folder is made (after
+    # the update has run), as the folder outputs of the other commands are
+    new_folder = None
+    suffixes = {".toml": "updated housing TOML"}
+    if args.out is not None and not Path(args.out).resolve().parent.exists():
+        from ..study.config import check_out_dir
+
+        new_folder = check_out_dir(Path(args.out).resolve().parent, option="--out").resolve()
+        if Path(args.out).suffix.lower() != ".toml":
+            raise ParameterError(f"--out {args.out}: expected a file name ending in .toml (updated housing TOML); "
+                                 f"found {Path(args.out).suffix or 'no extension'!r}")
+        out = Path(args.out)
+    else:
+        out = check_out_file(args.out, option="--out", suffixes=suffixes)
     cfg, text, src = _config_source(args)
     params = [parse_parameter(cfg, s) for s in args.parameter]
     test, tgeom = _read_modes(args.test, "test")
@@ -173,6 +186,9 @@ def run(args) -> int:
     tbl, ptbl, pshown = _tables(res)
     if out is not None:
         from .._atomic import atomic_write_text
+
+        if new_folder is not None:
+            new_folder.mkdir(parents=True, exist_ok=True)
         from ..report.correlation_plots import plot_update_differences, save_figure
         from ..report.tables import to_csv, write_tables
 

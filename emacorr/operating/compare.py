@@ -86,6 +86,25 @@ class Comparison:
     predicted_complex: np.ndarray
     dropped_rpm: tuple[float, ...] = ()
     unit: str = "m/s^2"
+    #: measured record speeds that no compared speed used (outside the prediction's speeds)
+    unused_measured_rpm: tuple[float, ...] = ()
+    #: ``floor[o, i, s]``: the measured amplitude half an order above ``orders[o]`` (no periodic
+    #: content of the shaft falls there: an estimate of the noise floor), or None
+    floor: np.ndarray | None = None
+
+    def near_floor(self, margin_db: float = 10.0) -> np.ndarray:
+        """(n_orders, n_speeds, n_sensors) True where the measured amplitude is within ``margin_db``
+        of the noise floor (its ratio says nothing about the prediction)."""
+        if self.floor is None:
+            return np.zeros(self.measured.shape, bool)
+        return self.measured < self.floor * 10 ** (margin_db / 20.0)
+
+    def peak_at_edge(self, which: str) -> np.ndarray:
+        """(n_orders, n_sensors) True where the largest amplitude lies at the first or last compared
+        speed: the peak may lie outside the compared range."""
+        a = self.measured if which == "measured" else self.predicted
+        i = np.argmax(a, axis=1)
+        return (len(self.speeds_rpm) > 2) & ((i == 0) | (i == len(self.speeds_rpm) - 1))
 
     @property
     def ratio(self) -> np.ndarray:
@@ -148,13 +167,21 @@ class Comparison:
                        f"{sentence(mp[o, s], self.ratio[o, im, s])}")
                 if ip != im:
                     txt += f"; {sentence(pp[o, s], self.ratio[o, ip, s])}"
+                edges = [w for w in ("measured", "predicted") if self.peak_at_edge(w)[o, s]]
+                if edges:
+                    txt += (f" ({' and '.join(edges)} peak at the edge of the compared speeds "
+                            f"{self.speeds_rpm[0]:.0f}-{self.speeds_rpm[-1]:.0f} rpm: the true peak may lie outside)")
+                if self.near_floor()[o, im, s]:
+                    txt += " (measured at the noise floor)"
                 lines.append(txt)
         return lines
 
 
 def compare_orders(measured: OrderTrack, predicted: OrderTrack, *, speed_tol_pct: float = 2.0,
-                   measured_name: str = "measured", predicted_name: str = "predicted") -> Comparison:
-    """Compare order tracks (module docstring).  The orders must be the same in both."""
+                   measured_name: str = "measured", predicted_name: str = "predicted",
+                   floor: OrderTrack | None = None) -> Comparison:
+    """Compare order tracks (module docstring).  The orders must be the same in both; ``floor``,
+    the measurement tracked half an order above each order, gives the noise floor."""
     if tuple(measured.orders) != tuple(predicted.orders):
         raise ParameterError(f"orders differ: measured {measured.orders}, predicted {predicted.orders}")
     if not (np.isfinite(speed_tol_pct) and speed_tol_pct > 0):
@@ -184,7 +211,10 @@ def compare_orders(measured: OrderTrack, predicted: OrderTrack, *, speed_tol_pct
     sign = np.array([p[2] for p in pairs])
     mc = measured.amplitude[:, near][:, :, mi] * sign[None, None, :]
     pc = predicted.amplitude[:, keep][:, :, pj]
+    fl = None if floor is None else np.abs(floor.amplitude[:, near][:, :, mi])
+    unused = tuple(float(r) for j, r in enumerate(ms) if j not in set(near))
     return Comparison(np.asarray(predicted.speeds_rpm, float)[keep], ms[near], tuple(predicted.orders),
                       tuple(predicted.channels[j] for j in pj), tuple(measured.channels[i] for i in mi),
-                      tuple(int(x) for x in sign), np.abs(mc), np.abs(pc), mc, pc, tuple(dropped))
+                      tuple(int(x) for x in sign), np.abs(mc), np.abs(pc), mc, pc, tuple(dropped),
+                      unused_measured_rpm=unused, floor=fl)
 

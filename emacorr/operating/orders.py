@@ -75,7 +75,7 @@ def parse_orders(text, *, name: str = "--orders") -> tuple[float, ...]:
         raise ParameterError(f"{name}: expected comma-separated orders (cycles per revolution), found {text!r}") from exc
     if not vals or any(not (np.isfinite(k) and k > 0) for k in vals):
         raise ParameterError(f"{name}: expected orders > 0, found {text!r}")
-    return vals
+    return tuple(dict.fromkeys(vals))  # an order given twice is compared once
 
 
 def _inst_rpm(rec: OperatingRecord) -> np.ndarray:

@@ -297,6 +297,7 @@ def _update(cfg, params, test, *, test_geometry, fe_max_hz, min_mac, weights, pr
             notes.append(f"not identifiable from the paired modes: singular value {s:.3g} of the weighted sensitivity "
                          f"matrix is below the prior's 1/prior_std = {1 / np.max(sp):.3g}; direction dominated by "
                          f"{names} (the estimate there is the prior)")
+    notes.extend(_fit_notes(resp, w, keys, corr, len(params)))
     at_bound = [keys[j] for j in range(len(x)) if np.isclose(x[j], lo[j], rtol=0, atol=1e-9)
                 or np.isclose(x[j], hi[j], rtol=0, atol=1e-9)]
     if at_bound:
@@ -308,3 +309,35 @@ def _update(cfg, params, test, *, test_geometry, fe_max_hz, min_mac, weights, pr
     return UpdateResult(params, x0 * scale, x * scale, sd * scale, corr, sv, tuple(history), len(history) - 1,
                         fe_solves, converged, stop, before, resp, c_x, modes, model.geometry,
                         time.perf_counter() - t0, tuple(notes), dof_w)
+
+
+#: |correlation| of two estimates above which they are said to be informed as a combination only
+CORRELATION_WARN = 0.95
+#: RMS of the frequency residuals over ``freq_std`` above which the model is said to misfit the test
+MISFIT_WARN = 3.0
+
+
+def _fit_notes(resp: Responses, w: ResponseWeights, keys, corr: np.ndarray, n_par: int) -> list[str]:
+    """Warnings on what the estimate means: strongly correlated estimates (the pairs inform a
+    combination, e.g. E / rho for frequencies) and a final misfit well above the test's stated
+    confidence (the chosen parameters cannot explain the test; the standard deviations, which
+    assume they can, are then too small)."""
+    notes = []
+    for i in range(len(keys)):
+        for j in range(i + 1, len(keys)):
+            if abs(corr[i, j]) > CORRELATION_WARN:
+                notes.append(
+                    f"the estimates of {keys[i]} and {keys[j]} are correlated (correlation {corr[i, j]:+.3f}): the "
+                    "paired modes determine a combination of the two (frequencies depend on E and density only "
+                    "through E / density), not each one; fix one of them or give it a tighter prior (--prior-std-pct)")
+    fe = np.asarray(resp.freq_error, float)
+    if fe.size:
+        rms = float(np.sqrt(np.mean((fe / w.freq_std) ** 2)))
+        if rms > MISFIT_WARN:
+            worst = float(np.max(np.abs(fe)) * 100)
+            notes.append(
+                f"the updated model still misfits the test: RMS frequency difference {rms * w.freq_std * 100:.3g} % "
+                f"(worst {worst:.3g} %) is {rms:.1f} x the stated test confidence ({w.freq_std * 100:g} %); the "
+                f"{n_par} parameter(s) chosen cannot explain the test (a missing parameter, a lumped mass, mesh "
+                "error), so the estimates may be biased and their standard deviations are too small")
+    return notes

@@ -99,3 +99,18 @@ def test_updated_toml_adds_a_key_the_source_does_not_spell(tmp_path):
     (tmp_path / "b.toml").write_text(text)
     new = load_config(tmp_path / "b.toml")
     assert (new.t_top_m, new.t_side_m, new.masses[0].mass_kg, new.density_kg_m3) == (0.006, 0.01, 0.2, 7800.0)
+
+
+def test_cli_out_in_a_new_folder_is_made_after_the_update(files, tmp_path, capsys):
+    out = tmp_path / "new" / "deeper" / "updated.toml"
+    rc = main(["update", "--test", str(files / "test.uff"), "--fe", "housing", "--config", str(files / "coarse.toml"),
+               "--parameter", "thickness.top_m", "--out", str(out), "--quiet"])
+    cap = capsys.readouterr()
+    assert rc == 0, cap.err
+    assert out.is_file() and (out.parent / "updated_table2.csv").is_file()
+    # a wrong extension in a new folder is refused before any work, and no folder is made
+    bad = tmp_path / "other" / "updated.txt"
+    assert main(["update", "--test", str(files / "test.uff"), "--fe", "housing", "--config", str(files / "coarse.toml"),
+                 "--parameter", "thickness.top_m", "--out", str(bad)]) == 2
+    assert "expected a file name ending in .toml" in capsys.readouterr().err
+    assert not (tmp_path / "other").exists()
