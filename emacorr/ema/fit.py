@@ -8,7 +8,7 @@ mode just inside keeps its poles in the middle of the fitted data.  Every mode i
 band enters the LSFD model (with the upper and lower residuals); only those inside the
 reported band are returned.  Columns whose mode lies in the guard zone are listed among the
 rejected columns with reason "out_of_band".  After LSFD, modes whose shape is nearly fully
-complex (MPC below ``min_mpc`` with three or more responses: the random shape of a noise
+complex (MPC below ``min_mpc``, default 0.6, with three or more responses: the random shape of a noise
 pole) are rejected (reason "mpc") and the LSFD is repeated without them.
 
 Where the FRFs carry coherence, pLSCF and LSFD weight each line by the square root of the mean
@@ -157,7 +157,7 @@ def fit(
     select_kw: dict | None = None,
     residuals: bool = True,
     guard: float = 0.1,
-    min_mpc: float = 0.2,
+    min_mpc: float = 0.6,
     coherence_weights: bool = True,
 ) -> FitResult:
     """Identify the modes of ``frf`` in ``band_hz``.
