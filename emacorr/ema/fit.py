@@ -11,6 +11,15 @@ rejected columns with reason "out_of_band".  After LSFD, modes whose shape is ne
 complex (MPC below ``min_mpc``, default 0.6, with three or more responses: the random shape of a noise
 pole) are rejected (reason "mpc") and the LSFD is repeated without them.
 
+With fewer than three FRFs neither the vector criterion nor MPC can tell a computational pole from
+a mode (one FRF: every participation vector and every shape is a scalar), and a high model order
+fits the noise of the curve with stable columns.  There each mode must carry its own resonance
+(reason "weak"): in its half-power band (``|f - f_r| <= zeta_r f_r``) its own term of the LSFD
+synthesis must make up at least ``min_share`` (default 0.5) of the measured FRF (norm ratio); the
+weakest mode below is dropped, the LSFD repeated, until every mode passes.  On the real plate the
+five published modes carry 0.88-1.08 of their band, the extra columns of a 141-order fit 0.08-0.48.
+This runs before the order-ceiling check, so a late computational column does not raise the order.
+
 Where the FRFs carry coherence, pLSCF and LSFD weight each line by the square root of the mean
 coherence (``coherence_weights``): lines the excitation did not reach count less.
 """
@@ -27,7 +36,7 @@ from ..errors import EmacorrWarning, ParameterError
 from ..frf import FRFSet
 from ..modes import ModeSet
 from .indicators import cmif
-from .lsfd import LSFDResult, lsfd
+from .lsfd import LSFDResult, lsfd, synthesize
 from .order import OrderPlan, plan_orders
 from .plscf import PoleEstimates, plscf
 from .quality import ReconstructionError, auto_mac, mcf, mpc, mpd, reconstruction_error
@@ -143,6 +152,46 @@ def _ceiling_limited(sel: SelectedPoles, top: int, lo: float, hi: float) -> bool
     return bool(np.any((sel.onset > LATE_ONSET * top) & (sel.confidence >= RAISE_CONFIDENCE) & (f >= lo) & (f <= hi)))
 
 
+def _own_share(frf: FRFSet, res: LSFDResult, flo: float, fhi: float) -> np.ndarray:
+    """Per mode of ``res``: norm of its own synthesis term over the norm of the measured FRFs in its
+    half-power band (at least the nearest line)."""
+    fb = frf.band(flo, fhi)
+    f = fb.frequency_hz
+    h = np.asarray(fb.data)
+    poles = np.asarray(res.modes.poles)
+    fr, zr = np.abs(poles) / (2 * np.pi), -poles.real / np.abs(poles)
+    df = float(np.median(np.diff(f))) if len(f) > 1 else 0.0
+    out = np.zeros(len(poles))
+    for m in range(len(poles)):
+        k = np.abs(f - fr[m]) <= max(abs(zr[m]) * fr[m], 0.5 * df)
+        if not np.any(k):
+            k = np.abs(f - fr[m]) == np.min(np.abs(f - fr[m]))
+        rm = res.residues[..., m:m + 1]
+        zero = np.zeros(rm.shape[:2])
+        hm = synthesize(f[k], poles[m:m + 1], rm, zero, zero, res.kind)
+        den = float(np.linalg.norm(h[..., k]))
+        out[m] = float(np.linalg.norm(hm)) / den if den > 0 else 0.0
+    return out
+
+
+def _drop_weak(frf, sel, flo, fhi, *, residuals, coherence_weights, min_share):
+    """Few FRFs: drop, one at a time, the weakest mode carrying less than ``min_share`` of its band."""
+    extra = []
+    while len(sel) > 1:
+        res = lsfd(frf, sel.pole, f_lo_hz=flo, f_hi_hz=fhi, residuals=residuals, coherence_weights=coherence_weights)
+        share = _own_share(frf, res, flo, fhi)
+        b = int(np.argmin(share))
+        if share[b] >= min_share:
+            break
+        extra.append(RejectedColumn(float(sel.frequency_hz[b]), float(sel.damping_ratio[b]), int(sel.support[b]),
+                                    int(sel.onset[b]), float(sel.share[b]), "weak",
+                                    f"its own LSFD term is {share[b]:.2f} of the measured FRF in its half-power band "
+                                    f"(< {min_share:g}: a curve-fit pole, not a resonance of the "
+                                    f"{'single FRF' if frf.shape[0] * frf.shape[1] == 1 else 'few FRFs'})"))
+        sel = sel.take(np.setdiff1d(np.arange(len(sel)), [b]))
+    return sel, extra
+
+
 def fit(
     frf: FRFSet,
     *,
@@ -158,6 +207,7 @@ def fit(
     residuals: bool = True,
     guard: float = 0.1,
     min_mpc: float = 0.6,
+    min_share: float = 0.5,
     coherence_weights: bool = True,
 ) -> FitResult:
     """Identify the modes of ``frf`` in ``band_hz``.
@@ -198,6 +248,7 @@ def fit(
     weights = None
     if coherence_weights and frf.coherence is not None:
         weights = np.sqrt(np.clip(np.mean(frf.band(flo, fhi).coherence, axis=(0, 1)), 0.0, 1.0))
+    weak: list = []
     while True:
         pe = plscf(frf, f_lo_hz=flo, f_hi_hz=fhi, orders=plan.orders, weights=weights)
         st = stabilize(pe, freq_tol=freq_tol, damp_tol=damp_tol, vec_tol=vec_tol)
@@ -205,6 +256,10 @@ def fit(
             sel = select_poles_at(st, modes_hz)
             break
         sel = select_poles(st, **(select_kw or {}))
+        weak = []
+        if frf.shape[0] * frf.shape[1] < 3 and min_share > 0:
+            sel, weak = _drop_weak(frf, sel, flo, fhi, residuals=residuals, coherence_weights=coherence_weights,
+                                   min_share=min_share)
         if not _ceiling_limited(sel, plan.max_order, lo, hi):
             break
         if plan.source == "auto" and plan.raised < MAX_RAISES and plan.max_order < plan.cap:
@@ -220,7 +275,7 @@ def fit(
         break
     res = lsfd(frf, sel.pole, f_lo_hz=flo, f_hi_hz=fhi, residuals=residuals,
                    coherence_weights=coherence_weights)
-    extra = []
+    extra = list(weak)
     if modes_hz is None and res.modes.shapes.shape[0] >= 3:
         bad = np.flatnonzero(mpc(res.modes.shapes) < min_mpc)
         if bad.size and bad.size < len(sel):

@@ -36,6 +36,8 @@ __all__ = ["OrderPlan", "count_cmif_peaks", "count_rank", "plan_orders"]
 ORDER_CAP = 240
 #: the first automatic ceiling never goes below this
 ORDER_FLOOR = 40
+#: the FRF-matrix rank counts modes only with at least this many FRFs (and lines)
+RANK_MIN_FRFS = 4
 
 
 @dataclass(frozen=True)
@@ -107,7 +109,7 @@ def count_rank(frf: FRFSet, *, ratio: float = 5.0, max_rows: int = 128, seed: in
     Gaussian sketch (the rank below ``max_rows`` is kept)."""
     n_o, n_i, n_f = frf.shape
     h = np.asarray(frf.data).reshape(n_o * n_i, n_f)
-    if h.shape[0] < 4 or n_f < 4:
+    if h.shape[0] < RANK_MIN_FRFS or n_f < RANK_MIN_FRFS:
         return 0
     if h.shape[0] > max_rows:
         rng = np.random.default_rng(seed)
@@ -134,7 +136,10 @@ def plan_orders(
     top = int(np.ceil(factor * 2 * max(n_modes, 1) / n_i)) + 10
     top = int(min(max(top, ORDER_FLOOR), cap, n_f - 1))
     top = max(top, min_order)
-    reason = (f"{n_peaks} CMIF peaks, FRF matrix rank {n_rank} in {frf.frequency_hz[0]:g}..{frf.frequency_hz[-1]:g} Hz, {n_i} reference(s), "
-              f"{n_f} lines: orders {min_order}..{top}")
+    n_frf = frf.shape[0] * n_i
+    rank = (f"FRF matrix rank {n_rank}" if n_frf >= RANK_MIN_FRFS and n_f >= RANK_MIN_FRFS
+            else f"FRF matrix rank not used ({n_frf} FRF{'s' if n_frf != 1 else ''}, needs {RANK_MIN_FRFS})")
+    reason = (f"{n_peaks} CMIF peaks, {rank} in {frf.frequency_hz[0]:g}..{frf.frequency_hz[-1]:g} Hz, "
+              f"{n_i} reference(s), {n_f} lines: orders {min_order}..{top}")
     return OrderPlan(min_order=int(min_order), max_order=top, step=int(step), n_modes_estimate=int(n_modes),
                      source="auto", reason=reason, cap=int(min(cap, n_f - 1)))

@@ -70,7 +70,7 @@ __all__ = ["RejectedColumn", "SelectedPoles", "select_poles", "select_poles_at"]
 class RejectedColumn:
     """A column of stable poles that did not become a mode, and why.
 
-    ``reason`` one of "damping", "short", "intermittent", "unstable", "low_confidence", "duplicate", "shadow", "out_of_band", "mpc";
+    ``reason`` one of "damping", "short", "intermittent", "unstable", "low_confidence", "duplicate", "shadow", "out_of_band", "mpc", "weak";
     ``detail`` the same in words with the numbers that decided.
     """
 
