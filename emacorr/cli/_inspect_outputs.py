@@ -27,7 +27,7 @@ _PICTURES = {".png": "PNG picture", ".gif": "animated GIF", ".jpg": "JPEG pictur
 _TABLES = (
     (("speed_rpm", "mesh_frequency_hz"), "sim-summary",
      "simulation summary: mesh-frequency amplitude, dynamic factor and DTE per speed (emacorr simulate --out)"),
-    (("speed_rpm", "sensor", "order"), "sim-mesh-orders",
+    (("speed_rpm", "sensor", "mesh", "harmonic"), "sim-mesh-orders",
      "simulated casing acceleration at the mesh orders per speed and sensor (emacorr simulate --out)"),
     (("speed_rpm", "sensor", "frequency_hz"), "sim-spectra",
      "simulated casing acceleration spectra per speed and sensor (emacorr simulate --out)"),
@@ -126,10 +126,11 @@ def _npz(p: Path) -> dict | None:
             shapes = {k: list(z[k].shape) for k in names}
     except Exception:  # noqa: BLE001 - not an npz emacorr wrote
         return None
-    if {"speeds_rpm", "frequency_hz", "amplitude_db"} <= set(names):
+    if {"speeds_rpm", "df_hz", "amplitude_db"} <= set(names):
         n_rpm, n_sensors, n_lines = shapes["amplitude_db"]
         what = (f"compressed simulated spectra (emacorr simulate --out): {n_rpm} speeds x {n_sensors} sensors x "
-                f"{n_lines} lines, amplitude in dB re 1 m/s^2 (float16); load with numpy.load")
+                f"{n_lines} lines at most, levels in dB re 1 µm/s^2 0-pk (float16); read it with "
+                f"emacorr.cli._sim_outputs.load_spectra; a result file, not a data file")
         return _entry(p, "sim-spectra-npz", what, arrays=shapes)
     return _entry(p, "npz", f"numpy arrays {', '.join(names[:8])}; a cache or result file, not a data file "
                   f"emacorr reads", arrays=shapes)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 
 from emacorr.cli import main
@@ -67,3 +68,40 @@ def test_table2_csv_is_a_result_table(capsys, tmp_path):
     rc, out, err = _inspect(capsys, tmp_path / "table2.csv")
     assert rc == 0, err
     assert "Table 2, test against FE natural frequencies and MAC (emacorr correlate --out): 2 rows" in out
+
+
+class _Sweep:
+    """The few SweepResult members the simulate writers use: 2 speeds, 1 sensor, one line each."""
+
+    speeds_rpm = np.array([1500.0, 3000.0])
+    sensor_names = ("acc_top",)
+    mesh_orders = np.array([28.0])
+
+    def spectra(self):
+        out = []
+        for r in self.speeds_rpm:
+            f = np.arange(0, 2000, r / 60 / 2)
+            a = np.full((1, f.size), 1e-9)
+            a[0, int(round(28 * r / 60 / (r / 60 / 2)))] = 2.0
+            out.append((f, a))
+        return out
+
+    def mesh_amplitude(self, harmonic=1, mesh=0):
+        return np.full((2, 1), 2.0 / harmonic)
+
+
+def test_simulate_tables_and_spectra_are_described(capsys, tmp_path):
+    from emacorr.cli._sim_outputs import _write_mesh_orders, load_spectra, save_spectra
+
+    res = _Sweep()
+    _write_mesh_orders(tmp_path / "mesh_orders.csv", res)
+    save_spectra(tmp_path / "spectra.npz", res)
+    back = load_spectra(tmp_path / "spectra.npz")
+    f, a = back["spectra"][0]
+    assert a.max() == pytest.approx(2.0, rel=4e-3) and f[56] == pytest.approx(700.0)  # 28 x 1500/60 Hz
+    rc, out, err = _inspect(capsys, tmp_path / "mesh_orders.csv", tmp_path / "spectra.npz")
+    assert rc == 0, err
+    lines = out.splitlines()
+    assert "simulated casing acceleration at the mesh orders" in lines[1] and ": 6 rows" in lines[1]
+    assert "compressed simulated spectra (emacorr simulate --out): 2 speeds x 1 sensors x" in lines[2]
+    assert "dB re 1 µm/s^2" in lines[2]
