@@ -8,7 +8,7 @@ automatic band (7 kHz) plus their residual flexibility, split by casing mode
 * the paper's 8-mode set: the FE mode nearest in frequency to each of the paper's 8 analytical
   frequencies (FACTS.md Table 2: 658 ... 3012 Hz) -- our housing is not the paper's, so this is a
   frequency proxy;
-* the bundled study's paired set (rule "paired": 12 modes);
+* the bundled study's paired set (rule "paired": 13 modes);
 * the dominance-chosen set (rule "dominant", within 1 dB, candidates the 0-3 kHz FE modes and
   all reference modes),
 
@@ -36,7 +36,7 @@ from emacorr.sim.dominance import dominance_db, modal_contributions, set_report,
 from emacorr.sim.orders import casing_order_amplitudes  # noqa: E402
 
 PAPER_FE_HZ = [658.0, 1006.0, 1762.0, 2051.0, 2336.0, 2536.0, 2752.0, 3012.0]  # FACTS.md Table 2, FE column
-PAIRED = [1, 2, 4, 5, 9, 11, 12, 14, 15, 16, 17, 21]  # the bundled study's reduced set (docs/study.md)
+PAIRED = [1, 2, 3, 4, 5, 9, 11, 12, 14, 15, 16, 17, 21]  # the bundled study's reduced set (docs/data/study_numbers.json)
 MAX_DB = 1.0
 FLOOR_DB = -20.0
 
