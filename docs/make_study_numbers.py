@@ -2,6 +2,8 @@
 
     .venv/bin/python docs/make_study_numbers.py                      # runs the study (minutes)
     .venv/bin/python docs/make_study_numbers.py --study-json S.json  # from `emacorr study ... --json` output
+    .venv/bin/python docs/make_study_numbers.py --api-only           # only the identification, Table 2,
+                                                                     # selection and MAC numbers (about 1 min)
 
 The numbers are kept as the strings the docs print (rounded as there).  tests/e2e/test_docs_numbers.py
 checks that the docs quote exactly these strings, and tests/e2e/test_readme.py (identification,
@@ -87,21 +89,39 @@ def numbers_from_study(s: dict, mac_matrix=None) -> dict:
     return n
 
 
-def mac_numbers() -> dict:
-    """Test mode 2 against FE mode 2 with the MAC of real and of complex shapes (the README's API chain)."""
+def api_numbers() -> dict:
+    """The numbers the README's Python chain gives (fit, housing FE, correlate, the paper's selection rule):
+    identification, Table 2, selection, and test mode 2 against FE mode 2 with the MAC of real and of
+    complex shapes.  The study runs the same library calls, so these equal its numbers."""
     import emacorr.io
     from emacorr.correlate import correlate
     from emacorr.ema import fit
     from emacorr.fe import housing_modes
+    from emacorr.select import choose_modes
 
     data = ROOT / "measurements" / "data"
     test = emacorr.io.read_many([data / "housing_test_frf.uff", data / "housing_test_geometry.uff"])
     r = fit(test.frf, band_hz=(400, 3000), max_order=90)
     fe, fg = housing_modes(None, f_lo_hz=0.0, f_hi_hz=3000.0)
-    out = {}
-    for shapes in ("real", "complex"):
-        c = correlate(r.modes, fe, test_geometry=test.geometry, fe_geometry=fg, shapes=shapes)
-        out[f"mac_test2_{shapes}"] = f"{c.mac[1, 1]:.3f}"
+    c = correlate(r.modes, fe, test_geometry=test.geometry, fe_geometry=fg)
+    t2 = c.table2()
+    row = t2.iloc[0]
+    sel = choose_modes(fe, c.pairing, freq_tol_pct=5.0, min_mac=0.6)
+    out = {
+        "n_test_modes": str(len(r.modes)),
+        "reconstruction_error_pct": f"{100 * r.reconstruction.overall:.1f}",
+        "n_pairs": str(len(t2)),
+        "table2_first_row": f"{int(row['Test mode'])} | {row['Experimental (Hz)']:.1f} | {int(row['FE mode'])} | "
+                            f"{row['Analytical (Hz)']:.1f} | {row['Difference (%)']:.1f} | {row[c.mac_label]:.3f}",
+        "diff_min_pct": f"{t2['Difference (%)'].min():.1f}", "diff_max_pct": f"{t2['Difference (%)'].max():+.1f}",
+        "unpaired_test": _and(int(i) + 1 for i in c.pairing.unpaired_test),
+        "unpaired_fe": ", ".join(str(int(j) + 1) for j in c.pairing.unpaired_fe),
+        "n_selected": str(len(sel)),
+        "selected_fe_modes": ", ".join(str(m["fe_mode"]) for m in sel.to_dict()["selected"]),
+        "mac_test2_real": f"{c.mac[1, 1]:.3f}",
+    }
+    cc = correlate(r.modes, fe, test_geometry=test.geometry, fe_geometry=fg, shapes="complex")
+    out["mac_test2_complex"] = f"{cc.mac[1, 1]:.3f}"
     return out
 
 
@@ -109,25 +129,31 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--study-json", help="the --json output of `emacorr study measurements/nasa_rig_study.toml`")
     ap.add_argument("--study-out", help="that study's --out folder (for the MAC matrix of the correlate entry)")
+    ap.add_argument("--api-only", action="store_true",
+                    help="recompute only the numbers of the README's API chain; keep the others (simulation) as they are")
     a = ap.parse_args(argv)
-    if a.study_json:
-        s = json.loads(Path(a.study_json).read_text())
-        out_dir = Path(a.study_out) if a.study_out else None
+    if a.api_only:
+        n = json.loads(OUT.read_text())["numbers"]
+        n.update(api_numbers())
     else:
-        out_dir = Path(tempfile.mkdtemp(prefix="emacorr-study-"))
-        r = subprocess.run([sys.executable, "-m", "emacorr", "study", str(STUDY), "--out", str(out_dir), "--json"],
-                           capture_output=True, text=True, check=True)
-        s = json.loads(r.stdout)
-    mac = None
-    if out_dir is not None:
-        import numpy as np
+        if a.study_json:
+            s = json.loads(Path(a.study_json).read_text())
+            out_dir = Path(a.study_out) if a.study_out else None
+        else:
+            out_dir = Path(tempfile.mkdtemp(prefix="emacorr-study-"))
+            r = subprocess.run([sys.executable, "-m", "emacorr", "study", str(STUDY), "--out", str(out_dir), "--json"],
+                               capture_output=True, text=True, check=True)
+            s = json.loads(r.stdout)
+        mac = None
+        if out_dir is not None:
+            import numpy as np
 
-        entries = sorted((out_dir / "cache").glob("correlate-*/pairing.npz"), key=lambda p: p.stat().st_mtime_ns)
-        if entries:
-            with np.load(entries[-1]) as z:
-                mac = z["mac_matrix"].tolist()
-    n = numbers_from_study(s, mac)
-    n.update(mac_numbers())
+            entries = sorted((out_dir / "cache").glob("correlate-*/pairing.npz"), key=lambda p: p.stat().st_mtime_ns)
+            if entries:
+                with np.load(entries[-1]) as z:
+                    mac = z["mac_matrix"].tolist()
+        n = numbers_from_study(s, mac)
+        n.update(api_numbers())
     OUT.parent.mkdir(exist_ok=True)
     OUT.write_text(json.dumps({"generated_by": "docs/make_study_numbers.py", "study": "measurements/nasa_rig_study.toml",
                                "numbers": dict(sorted(n.items()))}, indent=1) + "\n")

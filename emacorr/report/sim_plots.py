@@ -107,7 +107,7 @@ def plot_mesh_orders(speeds_rpm, amplitude, sensors, mesh_order: float = 28, *, 
                 axi.axvline(c, color="orange", lw=0.6, ls=":", label="mesh frequency = a casing mode" if n == 0 else None)
         axi.set_ylabel(f"{s}\n(m/s², 0-pk)")
         axi.grid(True, which="major", lw=0.3)
-    axes[0].legend(fontsize=7, loc="best")
+    axes[0].legend(fontsize=7, loc="upper left")
     axes[-1].set_xlabel("input speed (rpm)")
     axes[0].set_title(title or "casing acceleration at the mesh orders against speed")
     axes[0].figure.tight_layout()
