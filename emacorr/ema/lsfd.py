@@ -98,7 +98,9 @@ def synthesize(frequency_hz, poles, residues, upper, lower, kind: str) -> np.nda
     g = 1.0 / (jw[None, :] - poles[:, None])  # (n_m, n_f)
     gc = 1.0 / (jw[None, :] - np.conj(poles)[:, None])
     R = np.asarray(residues)
-    h = np.einsum("oim,mf->oif", R, g) + np.einsum("oim,mf->oif", np.conj(R), gc)
+    n_o, n_i, n_m = R.shape
+    R2 = R.reshape(n_o * n_i, n_m)
+    h = (R2 @ g + np.conj(R2) @ gc).reshape(n_o, n_i, len(w))  # two complex matrix products
     with np.errstate(divide="ignore", invalid="ignore"):
         low = np.where(w > 0, 1.0 / np.where(w > 0, jw, 1.0) ** 2, 0.0)
     h = h + np.asarray(upper)[..., None] + np.asarray(lower)[..., None] * low[None, None, :]
@@ -161,7 +163,11 @@ def lsfd(
     cscale = np.linalg.norm(A, axis=0)
     cscale = np.where(cscale > 0, cscale, 1.0)
     A = A / cscale
-    Q, Rr = np.linalg.qr(A, mode="reduced")
+    from .._blas import blas_threads
+
+    with blas_threads(1):  # a tall thin QR: BLAS threads only contend
+        Q, Rr = np.linalg.qr(A, mode="reduced")
+        QtB = Q.T @ B
     cond = np.abs(np.diag(Rr))
     if cond.min() < 1e-13 * cond.max():
         warnings.warn(
@@ -170,7 +176,7 @@ def lsfd(
             EmacorrWarning,
             stacklevel=2,
         )
-    X = sla.solve_triangular(Rr, Q.T @ B, check_finite=False) / cscale[:, None]  # (n_unk, n_frf)
+    X = sla.solve_triangular(Rr, QtB, check_finite=False) / cscale[:, None]  # (n_unk, n_frf)
     Rres = (X[:n_m] + 1j * X[n_m : 2 * n_m]).T.reshape(n_o, n_i, n_m)
     if residuals:
         upper = X[2 * n_m].reshape(n_o, n_i)
