@@ -192,6 +192,18 @@ def _drop_weak(frf, sel, flo, fhi, *, residuals, coherence_weights, min_share):
     return sel, extra
 
 
+def _no_mode_note(rejected, lo: float, hi: float, n_max: int = 4) -> str:
+    """'no mode in lo..hi Hz', naming the rejected columns of the band (longest first) and why."""
+    near = sorted((r for r in rejected if lo <= r.frequency_hz <= hi and r.reason != "out_of_band"),
+                  key=lambda r: -r.n_orders)
+    if not near:
+        return f"no mode in {lo:g}..{hi:g} Hz (no column of stable poles there)"
+    words = "; ".join(f"{r.frequency_hz:.1f} Hz {r.reason} ({r.detail})" for r in near[:n_max])
+    more = f"; {len(near) - n_max} more in fit --json rejected_columns" if len(near) > n_max else ""
+    return (f"no mode in {lo:g}..{hi:g} Hz; stable columns rejected there: {words}{more}. "
+            f"Widen the band (away from the data edge) or set --max-order / --modes")
+
+
 def fit(
     frf: FRFSet,
     *,
@@ -238,6 +250,7 @@ def fit(
     if lo > f_all[-1] or hi < f_all[0]:
         raise ParameterError(f"fit band {lo:g}..{hi:g} Hz lies outside the data of {frf.name or 'the FRF set'} "
                              f"({f_all[0]:g}..{f_all[-1]:g} Hz)")
+    lo, hi = max(lo, float(f_all[0])), min(hi, float(f_all[-1]))  # the band the data hold (messages quote it)
     flo, fhi = _fit_band(frf, lo, hi, float(guard)) if modes_hz is None else (lo, hi)
     if max_order is None:
         plan = plan_orders(frf.band(flo, fhi), min_order=int(min_order), step=int(order_step))
@@ -298,7 +311,7 @@ def fit(
                                     f"{lo:g}..{hi:g} Hz (kept in the LSFD model)"))
     rep = sel.take(inside, extra_rejected=extra)
     if len(inside) == 0:
-        notes.append(f"no mode in {lo:g}..{hi:g} Hz")
+        notes.append(_no_mode_note(rep.rejected, lo, hi))
     for n in notes:
         warnings.warn(n, EmacorrWarning, stacklevel=2)
     band = frf.band(max(lo, np.nextafter(0.0, 1.0)), hi)

@@ -52,3 +52,29 @@ def test_plan_does_not_quote_a_rank_of_a_single_frf(plate_uff, capsys):
     d, _err = _fit_json(capsys, [str(plate_uff), "--band", "80", "500"])
     assert "rank 0" not in d["order_range"]["reason"]
     assert "rank not used" in d["order_range"]["reason"]
+
+
+def test_empty_band_warning_names_the_rejected_columns_and_the_clipped_band():
+    """Housing test, --band 3100 3300: the data end at 3200 Hz (housing_test_info.json
+    frequency_axis_hz) and the as-built 3103.73 Hz mode sits 3 % below that edge.  When no mode
+    passes, the warning quotes the band fitted (3100..3200) and names the stable columns rejected
+    in it, not a bare 'no mode'."""
+    import warnings
+
+    import emacorr.io
+    from emacorr.ema import fit
+
+    frf = emacorr.io.read(ROOT / "measurements" / "data" / "housing_test_frf.uff").frf
+    with warnings.catch_warnings(record=True) as w:
+        warnings.simplefilter("always")
+        r = fit(frf, band_hz=(3100.0, 3300.0))
+    msgs = [str(x.message) for x in w if "no mode" in str(x.message)]
+    if len(r.modes):  # the 3103.73 Hz mode found: then nothing to warn about
+        assert abs(r.modes.frequency_hz[0] - 3103.73) <= 1e-3 * 3103.73
+        assert not msgs
+        return
+    assert len(msgs) == 1, [str(x.message) for x in w]
+    assert "3100..3200 Hz" in msgs[0] and "3300" not in msgs[0]
+    band_rej = [x for x in r.rejected if 3100 <= x.frequency_hz <= 3200 and x.reason != "out_of_band"]
+    assert band_rej, "a stable column of the 3103.73 Hz mode exists in the band"
+    assert f"{band_rej[0].frequency_hz:.1f} Hz" in msgs[0] or any(f"{x.frequency_hz:.1f} Hz" in msgs[0] for x in band_rej)
