@@ -32,6 +32,12 @@ _STYLE = {  # status -> (marker, colour, label)
     "s": ("s", "tab:green", "stable"),
 }
 
+#: colours of the rejected columns by reason (:class:`~emacorr.ema.selection.RejectedColumn`)
+_REJECT_COLOURS = {"short": "0.6", "intermittent": "tab:olive", "unstable": "tab:brown", "damping": "tab:pink",
+                   "low_confidence": "tab:cyan", "duplicate": "0.3", "shadow": "magenta", "out_of_band": "k",
+                   "mpc": "sienna", "weak": "gold"}
+_SPARE_COLOURS = ("tab:gray", "tab:blue", "tab:green")
+
 
 def plot_stabilization(stab, *, frequency_hz=None, curve=None, selected_hz=None, rejected=None, band_hz=None,
                        ax=None, title="Stabilization", unit: str | None = None):
@@ -41,8 +47,8 @@ def plot_stabilization(stab, *, frequency_hz=None, curve=None, selected_hz=None,
     ``frequency_hz`` / ``curve`` (n_f,) the background (first CMIF curve or a
     summed FRF), drawn on a log scale on a twin axis; ``selected_hz`` solid red
     vertical lines at the selected modes; ``rejected`` the rejected columns
-    (:class:`~emacorr.ema.selection.RejectedColumn`): dashed grey lines from their onset
-    order up, labelled with the reason; ``band_hz`` the reported band (shaded outside it
+    (:class:`~emacorr.ema.selection.RejectedColumn`): dashed lines from their onset order up,
+    one colour and one legend entry (with the count) per reason; the legend sits below the axes; ``band_hz`` the reported band (shaded outside it
     when the fitted band is wider); ``unit`` the curve's unit (e.g. ``frf_unit(frf.kind)``).
     """
     ax = ax or new_ax((10, 5.5))
@@ -64,11 +70,16 @@ def plot_stabilization(stab, *, frequency_hz=None, curve=None, selected_hz=None,
             ax.axvline(float(f), color="tab:red", lw=1.0, alpha=0.7, label="selected mode" if k == 0 else None)
     if rejected:
         top = float(np.max(stab.order)) if len(stab.order) else 1.0
-        for k, r in enumerate(sorted(rejected, key=lambda r: r.frequency_hz)):
-            ax.plot([r.frequency_hz, r.frequency_hz], [r.onset_order, top], color="0.45", ls="--", lw=0.8,
-                    label="rejected column" if k == 0 else None)
-            ax.annotate(r.reason, (r.frequency_hz, top), rotation=90, fontsize=5, color="0.35", ha="center",
-                        va="bottom", annotation_clip=False)
+        by_reason: dict[str, list] = {}
+        for r in sorted(rejected, key=lambda r: r.frequency_hz):
+            by_reason.setdefault(r.reason, []).append(r)
+        # one colour and one legend entry per reason (with its count): no per-column text, which
+        # overlaps into illegible labels when there are many columns
+        for k, (reason, cols) in enumerate(sorted(by_reason.items())):
+            colour = _REJECT_COLOURS.get(reason, _SPARE_COLOURS[k % len(_SPARE_COLOURS)])
+            for j, r in enumerate(cols):
+                ax.plot([r.frequency_hz, r.frequency_hz], [r.onset_order, top], color=colour, ls="--", lw=0.8,
+                        label=f"rejected: {reason} ({len(cols)})" if j == 0 else None)
     if band_hz is not None:
         for a, b in ((stab.f_lo_hz, band_hz[0]), (band_hz[1], stab.f_hi_hz)):
             if b > a:
@@ -77,7 +88,8 @@ def plot_stabilization(stab, *, frequency_hz=None, curve=None, selected_hz=None,
     ax.set_xlabel("frequency (Hz)")
     ax.set_ylabel("model order")
     ax.set_title(title)
-    ax.legend(loc="upper left", fontsize=7, framealpha=0.8)
+    # below the axes (under the x label), so that it covers neither the guard zones nor the poles
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, 0.0), borderaxespad=5.0, ncol=4, fontsize=7, framealpha=0.8)
     return ax
 
 

@@ -78,3 +78,35 @@ def test_empty_band_warning_names_the_rejected_columns_and_the_clipped_band():
     band_rej = [x for x in r.rejected if 3100 <= x.frequency_hz <= 3200 and x.reason != "out_of_band"]
     assert band_rej, "a stable column of the 3103.73 Hz mode exists in the band"
     assert f"{band_rej[0].frequency_hz:.1f} Hz" in msgs[0] or any(f"{x.frequency_hz:.1f} Hz" in msgs[0] for x in band_rej)
+
+
+def test_stabilization_chart_stays_readable_with_many_rejected_columns(mck):
+    """Review: with many rejected columns the per-column reason labels along the top overlapped
+    into illegible text and the legend covered the left guard zone.  Now: no two text labels of
+    the chart overlap, each reason is one legend entry with its count, and the legend lies
+    outside the plotting area (so it covers no guard zone and no pole)."""
+    from emacorr.ema import fit
+    from emacorr.ema.selection import RejectedColumn
+    from emacorr.report.ema_plots import plot_stabilization
+
+    frf = mck["frf"].select(responses=mck["frf"].responses[:20]).band(90, 500)
+    r = fit(frf, band_hz=(90, 500), max_order=20)
+    reasons = ["short", "intermittent", "mpc", "shadow"]
+    rej = [RejectedColumn(150.0 + 2.0 * k, 0.01, 6, 8, 0.9, reasons[k % 4], "test") for k in range(40)]
+    ax = plot_stabilization(r.stabilization, frequency_hz=r.band_frf.frequency_hz, curve=r.cmif[0],
+                            selected_hz=r.modes.frequency_hz, rejected=rej, band_hz=(100, 480))
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    fig = ax.figure
+    FigureCanvasAgg(fig).draw()
+    rend = fig.canvas.get_renderer()
+    boxes = [t.get_window_extent(rend) for t in ax.texts if t.get_text()]
+    for i in range(len(boxes)):
+        for j in range(i + 1, len(boxes)):
+            assert not boxes[i].overlaps(boxes[j]), (ax.texts[i].get_text(), ax.texts[j].get_text())
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    for reason in reasons:
+        assert f"rejected: {reason} (10)" in labels, labels
+    assert len([ln for ln in ax.lines if ln.get_linestyle() == "--"]) == 40  # one line per column
+    leg = ax.get_legend().get_window_extent(rend)
+    assert not leg.overlaps(ax.get_window_extent(rend))
