@@ -15,9 +15,14 @@ With fewer than three FRFs neither the vector criterion nor MPC can tell a compu
 a mode (one FRF: every participation vector and every shape is a scalar), and a high model order
 fits the noise of the curve with stable columns.  There each mode must carry its own resonance
 (reason "weak"): in its half-power band (``|f - f_r| <= zeta_r f_r``) its own term of the LSFD
-synthesis must make up at least ``min_share`` (default 0.5) of the measured FRF (norm ratio); the
-weakest mode below is dropped, the LSFD repeated, until every mode passes.  On the real plate the
-five published modes carry 0.88-1.08 of their band, the extra columns of a 141-order fit 0.08-0.48.
+synthesis must make up at least ``min_share`` (default 0.5) of the measured FRF (norm ratio), and
+the mode must be needed: with the LSFD repeated without it, the reconstruction error within two
+half-power bandwidths of it must be at least ``min_share`` (a mode whose removal the rest of the
+model absorbs is spurious).  The weakest mode by either measure is dropped and the LSFD repeated
+until every mode passes; the order-ceiling check sees the first measure only (a heavily damped
+mode of a narrow band may need the raised order that a late, removable column asks for).  On the real plate (80-500 Hz, the columns of a 141-order fit) the five
+published modes carry 0.88-1.08 of their band and leave an error of 0.70-1.01 when removed; the
+extra columns 0.08-0.48 and 0.17-0.45.
 This runs before the order-ceiling check, so a late computational column does not raise the order.
 
 Where the FRFs carry coherence, pLSCF and LSFD weight each line by the square root of the mean
@@ -174,20 +179,46 @@ def _own_share(frf: FRFSet, res: LSFDResult, flo: float, fhi: float) -> np.ndarr
     return out
 
 
-def _drop_weak(frf, sel, flo, fhi, *, residuals, coherence_weights, min_share):
-    """Few FRFs: drop, one at a time, the weakest mode carrying less than ``min_share`` of its band."""
+def _needed(frf: FRFSet, sel: SelectedPoles, flo: float, fhi: float, *, residuals, coherence_weights) -> np.ndarray:
+    """Per mode of ``sel``: the reconstruction error of the measured FRFs within two half-power
+    bandwidths of it (``|f - f_r| <= 2 zeta_r f_r``) when the LSFD is repeated without it."""
+    fb = frf.band(flo, fhi)
+    f, h = fb.frequency_hz, np.asarray(fb.data)
+    fr, zr = sel.frequency_hz, np.abs(sel.damping_ratio)
+    out = np.ones(len(sel))
+    for m in range(len(sel)):
+        k = np.abs(f - fr[m]) <= 2 * zr[m] * fr[m]
+        if not np.any(k):
+            continue
+        res = lsfd(frf, np.delete(sel.pole, m), f_lo_hz=flo, f_hi_hz=fhi, residuals=residuals,
+                   coherence_weights=coherence_weights)
+        den = float(np.linalg.norm(h[..., k]))
+        out[m] = float(np.linalg.norm((h - res.synthesize(f))[..., k])) / den if den > 0 else 0.0
+    return out
+
+
+def _drop_weak(frf, sel, flo, fhi, *, residuals, coherence_weights, min_share, use_need=True):
+    """Few FRFs: drop, one at a time, the weakest mode that carries less than ``min_share`` of the FRF in
+    its half-power band or without which the rest of the model still reproduces the FRF around it
+    to better than ``min_share`` (see the module doc)."""
     extra = []
+    what = "single FRF" if frf.shape[0] * frf.shape[1] == 1 else "few FRFs"
     while len(sel) > 1:
         res = lsfd(frf, sel.pole, f_lo_hz=flo, f_hi_hz=fhi, residuals=residuals, coherence_weights=coherence_weights)
         share = _own_share(frf, res, flo, fhi)
-        b = int(np.argmin(share))
-        if share[b] >= min_share:
+        need = (_needed(frf, sel, flo, fhi, residuals=residuals, coherence_weights=coherence_weights) if use_need
+                else np.ones(len(sel)))
+        score = np.minimum(share, need)
+        b = int(np.argmin(score))
+        if score[b] >= min_share:
             break
+        if share[b] < min_share:
+            why = f"its own LSFD term is {share[b]:.2f} of the measured FRF in its half-power band"
+        else:
+            why = f"without it the LSFD reproduces the FRF within two half-power bandwidths to {need[b]:.2f}"
         extra.append(RejectedColumn(float(sel.frequency_hz[b]), float(sel.damping_ratio[b]), int(sel.support[b]),
                                     int(sel.onset[b]), float(sel.share[b]), "weak",
-                                    f"its own LSFD term is {share[b]:.2f} of the measured FRF in its half-power band "
-                                    f"(< {min_share:g}: a curve-fit pole, not a resonance of the "
-                                    f"{'single FRF' if frf.shape[0] * frf.shape[1] == 1 else 'few FRFs'})"))
+                                    f"{why} (< {min_share:g}: a curve-fit pole, not a resonance of the {what})"))
         sel = sel.take(np.setdiff1d(np.arange(len(sel)), [b]))
     return sel, extra
 
@@ -272,7 +303,7 @@ def fit(
         weak = []
         if frf.shape[0] * frf.shape[1] < 3 and min_share > 0:
             sel, weak = _drop_weak(frf, sel, flo, fhi, residuals=residuals, coherence_weights=coherence_weights,
-                                   min_share=min_share)
+                                   min_share=min_share, use_need=False)
         if not _ceiling_limited(sel, plan.max_order, lo, hi):
             break
         if plan.source == "auto" and plan.raised < MAX_RAISES and plan.max_order < plan.cap:
@@ -286,6 +317,11 @@ def fit(
                      f"{opt} may limit the modes found; try --max-order {int(np.ceil(RAISE_FACTOR * plan.max_order))} "
                      f"or a narrower band")
         break
+    if modes_hz is None and frf.shape[0] * frf.shape[1] < 3 and min_share > 0:
+        # the order is settled: now also drop the modes the rest of the model does not need
+        sel, more = _drop_weak(frf, sel, flo, fhi, residuals=residuals, coherence_weights=coherence_weights,
+                               min_share=min_share)
+        weak = list(weak) + more
     res = lsfd(frf, sel.pole, f_lo_hz=flo, f_hi_hz=fhi, residuals=residuals,
                    coherence_weights=coherence_weights)
     extra = list(weak)

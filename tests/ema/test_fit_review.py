@@ -47,6 +47,15 @@ def test_plate_documented_band_gives_the_five_modes(plate_uff, capsys):
     assert any(r["reason"] == "weak" for r in d["rejected_columns"])
 
 
+def test_plate_narrow_band_no_curve_fit_pole(plate_uff, capsys):
+    """200-400 Hz: exactly the published modes inside (214, 264, 348 Hz); the 286 Hz column that
+    the rest of the model absorbs when removed is not a mode (main before: 214, 264, 286, 348)."""
+    d, _err = _fit_json(capsys, [str(plate_uff), "--band", "200", "400"])
+    f = np.array([m["frequency_hz"] for m in d["modes"]])
+    want = np.array([214, 264, 348])
+    assert len(f) == 3 and np.all(np.abs(f - want) <= 0.01 * want), np.round(f, 1)
+
+
 def test_plan_does_not_quote_a_rank_of_a_single_frf(plate_uff, capsys):
     """One FRF has rank 1 whatever it holds: the plan must not print 'FRF matrix rank 0'."""
     d, _err = _fit_json(capsys, [str(plate_uff), "--band", "80", "500"])
