@@ -9,7 +9,10 @@ band enters the LSFD model (with the upper and lower residuals); only those insi
 reported band are returned.  Columns whose mode lies in the guard zone are listed among the
 rejected columns with reason "out_of_band".  After LSFD, modes whose shape is nearly fully
 complex (MPC below ``min_mpc``, default 0.6, with three or more responses: the random shape of a noise
-pole) are rejected (reason "mpc") and the LSFD is repeated without them.
+pole) are rejected (reason "mpc") and the LSFD is repeated without them.  With three or more FRFs,
+long columns of stable poles in the band rejected as short (at least ``NEAR_MISS`` = 85 % of the
+length required), intermittent, low-confidence, unstable or shadow are named in a warning: on the
+virtual housing test they include the as-built 2704.89, 2829.84 and 2914.78 Hz modes.
 
 With fewer than three FRFs neither the vector criterion nor MPC can tell a computational pole from
 a mode (one FRF: every participation vector and every shape is a scalar), and a high model order
@@ -235,6 +238,27 @@ def _no_mode_note(rejected, lo: float, hi: float, n_max: int = 4) -> str:
             f"Widen the band (away from the data edge) or set --max-order / --modes")
 
 
+#: a rejected column at least this share of the "short" threshold long is a near miss (warned about)
+NEAR_MISS = 0.85
+_NEAR_MISS_REASONS = ("short", "intermittent", "low_confidence", "shadow", "unstable")
+
+
+def _near_miss_note(rejected, lo: float, hi: float, long: float, n_max: int = 5) -> str | None:
+    """A warning naming the long columns of stable poles in ``lo..hi`` that did not become modes for
+    a reason a close or late-separating mode can fail (see ``_NEAR_MISS_REASONS``); None if none."""
+    near = sorted((r for r in rejected if lo <= r.frequency_hz <= hi and r.reason in _NEAR_MISS_REASONS
+                   and r.n_orders >= (NEAR_MISS * long if r.reason == "short" else long)),
+                  key=lambda r: -r.n_orders)
+    if not near:
+        return None
+    words = ", ".join(f"{r.frequency_hz:.1f} Hz {r.reason} ({r.n_orders} orders from {r.onset_order})"
+                      for r in near[:n_max])
+    more = f" and {len(near) - n_max} more" if len(near) > n_max else ""
+    return (f"{len(near)} long column(s) of stable poles in {lo:g}..{hi:g} Hz not kept as modes: {words}{more}; "
+            f"they may be modes the criteria missed (close modes, a late onset): check the stabilization chart "
+            f"(fit --plot), fit a narrower band or name them with --modes")
+
+
 def fit(
     frf: FRFSet,
     *,
@@ -348,6 +372,15 @@ def fit(
     rep = sel.take(inside, extra_rejected=extra)
     if len(inside) == 0:
         notes.append(_no_mode_note(rep.rejected, lo, hi))
+    elif modes_hz is None and frf.shape[0] * frf.shape[1] >= 3:
+        # (with one or two FRFs the long rejected columns are curve-fit poles: on the real plate none
+        # of them lies at a published mode; there the 'weak' test decides)
+        kw = select_kw or {}
+        n_solved = len(plan.orders)
+        long = kw.get("min_orders") or max(4, int(np.ceil(kw.get("min_length", 0.2) * n_solved)))
+        nm = _near_miss_note(rep.rejected, lo, hi, long)
+        if nm:
+            notes.append(nm)
     for n in notes:
         warnings.warn(n, EmacorrWarning, stacklevel=2)
     band = frf.band(max(lo, np.nextafter(0.0, 1.0)), hi)

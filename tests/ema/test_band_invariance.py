@@ -144,9 +144,18 @@ def housing():
 
 @pytest.fixture(scope="module")
 def housing_default(housing):
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")  # the default fit must not need a warning
-        return fit(housing[0], band_hz=(400.0, 3000.0))
+    """The default fit needs one warning only: the long stable columns it did not keep, which hold
+    the as-built 2704.89, 2829.84 and 2914.78 Hz modes (housing_test_info.json; outside review:
+    they were rejected silently)."""
+    with warnings.catch_warnings(record=True) as w:
+        warnings.simplefilter("always")
+        r = fit(housing[0], band_hz=(400.0, 3000.0))
+    msgs = [str(x.message) for x in w]
+    assert len(msgs) == 1 and "not kept as modes" in msgs[0], msgs
+    named = [float(t.split(" Hz")[0]) for t in msgs[0].split(": ", 1)[1].split(", ") if " Hz " in t]
+    for ft in (2704.89, 2829.84, 2914.78):
+        assert min(abs(x - ft) for x in named) <= 2e-3 * ft, (ft, named)
+    return r
 
 
 @pytest.mark.slow
