@@ -147,8 +147,9 @@ def run(args) -> int:
     check_out_file(args.out, option="--out", suffixes=MODE_FILE_SUFFIXES)
     test, tgeom, fe, fgeom = load_inputs(args)
     c = run_correlation(args, test, tgeom, fe, fgeom)
+    tb = (float(min(test.frequency_hz)), float(max(test.frequency_hz))) if len(test) else None
     sel = choose_modes(fe, c.pairing, freq_tol_pct=args.freq_tol_pct, min_mac=args.min_mac,
-                       bearing_dofs=bearing, min_flex_fraction=args.min_flex_fraction)
+                       bearing_dofs=bearing, min_flex_fraction=args.min_flex_fraction, test_band_hz=tb)
     if args.rule == "paired" and len(sel) == 0:
         raise ParameterError(
             f"select: no FE mode is paired within {args.freq_tol_pct:g} % at MAC >= {args.min_mac:g} "

@@ -51,7 +51,7 @@ def run(args) -> int:
             raise ParameterError(f"--revolutions: expected >= 1, found {args.revolutions}")
         opts = replace(opts, record_revolutions=args.revolutions)
     if getattr(args, "time_histories", False) and not args.out:
-        raise ParameterError("--time-histories: needs --out (the folder to write time_histories.h5 in)")
+        raise ParameterError("--time-histories: needs --out (the folder the time histories are written to)")
     workers = spec.workers if args.workers is None else args.workers
     if workers < 1:
         raise ParameterError(f"--workers: expected >= 1, found {workers}")

@@ -292,13 +292,12 @@ def fit(
     if band_hz is None:
         band_hz = (float(frf.frequency_hz[0]), float(frf.frequency_hz[-1]))
     lo, hi = (float(x) for x in band_hz)
-    if max_order is not None and not (max_order >= min_order >= 1 and order_step >= 1):
-        raise ParameterError(
-            f"fit orders: expected 1 <= min_order <= max_order and order_step >= 1, found "
-            f"{min_order}, {max_order}, {order_step}"
-        )
-    if not (min_order >= 1 and order_step >= 1):
-        raise ParameterError(f"fit orders: expected min_order >= 1 and order_step >= 1, found {min_order}, {order_step}")
+    if not min_order >= 1:
+        raise ParameterError(f"fit orders: min_order: expected >= 1, found {min_order}")
+    if not order_step >= 1:
+        raise ParameterError(f"fit orders: order_step: expected >= 1, found {order_step}")
+    if max_order is not None and not max_order >= min_order:
+        raise ParameterError(f"fit orders: max_order: expected at least min_order ({min_order}), found {max_order}")
     if not hi > lo:
         raise ParameterError(f"fit band: expected f_hi_hz > f_lo_hz, found {lo:g}..{hi:g} Hz")
     f_all = frf.frequency_hz

@@ -364,7 +364,7 @@ def select_poles(
         raise SolverError(
             f"select_poles: {idx.size} stable poles in {stab.f_lo_hz:g}..{stab.f_hi_hz:g} Hz but no "
             f"cluster (column of stable poles) passes: stable at {min_orders} or more of the {n_orders} orders; "
-            f"raise the maximum order or lower min_orders"
+            f"raise the maximum order (max_order), or pick the modes by frequency (modes=)"
         )
     cols.sort(key=lambda c: f[c["rep"]])
     # two kept columns that are one mode by frequency and participation (damping not compared):

@@ -49,6 +49,25 @@ def match_sensors(measured: OrderTrack, predicted: OrderTrack, *, measured_name:
                 continue  # same name, another DOF: not the same sensor
             pairs.append((i, j, 1))
             used.add(i)
+    if not pairs and md is not None and pd is not None:
+        # no DOF label agrees: the same sensors under another FE mesh's node numbers (a study on
+        # another element size) -- matched by name where the direction agrees, said in a warning
+        mk, pk = md.keys(), pd.keys()
+        for j, sname in enumerate(predicted.channels):
+            if sname.lower() in names:
+                i = names.index(sname.lower())
+                if mk[i][1] == pk[j][1] and mk[i][1] != 0 and i not in used:
+                    pairs.append((i, j, int(md.sign[i] * pd.sign[j])))
+                    used.add(i)
+        if pairs:
+            import warnings
+
+            from ..errors import EmacorrWarning
+
+            warnings.warn(EmacorrWarning(
+                f"{measured_name}: no DOF label matches a predicted sensor of {predicted_name}; matched "
+                f"{len(pairs)} sensor(s) by name and direction ({', '.join(predicted.channels[j] for _, j, _ in pairs)}): "
+                "the node numbers differ (the prediction is on another FE mesh?)"), stacklevel=3)
     if not pairs:
         ml = md.labels() if md is not None else ["no DOFs"]
         pl = pd.labels() if pd is not None else ["no DOFs"]

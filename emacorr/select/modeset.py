@@ -154,6 +154,7 @@ def choose_modes(
     mass=None,
     influence=None,
     min_effective_mass_fraction: float | None = None,
+    test_band_hz: tuple[float, float] | None = None,
 ) -> Selection:
     """Choose FE modes (see the module text).  ``pairing`` is a
     :class:`~emacorr.correlate.pairing.Pairing` or a :class:`~emacorr.correlate.core.Correlation`
@@ -204,7 +205,12 @@ def choose_modes(
     for j in range(n):
         if reasons[j]:
             continue
-        if test_of[j] < 0:
+        f_j = float(fe.frequency_hz[j])
+        if test_of[j] < 0 and test_band_hz is not None and not (
+                test_band_hz[0] * (1 - freq_tol_pct / 100) <= f_j <= test_band_hz[1] * (1 + freq_tol_pct / 100)):
+            out_reason[j] = (f"outside the tested band ({test_band_hz[0]:g}-{test_band_hz[1]:g} Hz): no test mode to "
+                             "pair with")
+        elif test_of[j] < 0:
             out_reason[j] = f"not paired (no test partner at MAC >= {pairing.min_mac:g})"
         else:
             e = abs(fe.frequency_hz[j] - test_hz[j]) / test_hz[j] * 100

@@ -38,3 +38,28 @@ def test_noise_floor_edge_peaks_and_unused_speeds_are_said():
 
 def test_an_order_given_twice_is_compared_once():
     assert parse_orders("28,28,56") == (28.0, 56.0)
+
+
+def test_same_sensors_under_other_node_numbers_are_matched_by_name_with_a_warning():
+    """A study on another FE element size numbers the housing's nodes differently: the measured
+    file's sensors (acc_end 5:+X, acc_top 9:-Z) are the predicted ones under other numbers."""
+    import warnings
+    from dataclasses import replace
+
+    import pytest
+
+    from emacorr.dofs import Dofs
+    from emacorr.errors import EmacorrWarning
+
+    meas = order_track(_records([1500.0], [1.0], noise=0.0), (28.0,))
+    pred = replace(meas, dofs=Dofs.from_labels(["105:+X", "109:+Z"]))  # other nodes; acc_top's sign turned
+    with warnings.catch_warnings(record=True) as w:
+        warnings.simplefilter("always")
+        cmp = compare_orders(meas, pred)
+    assert cmp.sensors == ("acc_end", "acc_top") and cmp.sign == (1, -1)
+    assert any(issubclass(x.category, EmacorrWarning) and "matched 2 sensor(s) by name and direction" in str(x.message)
+               for x in w)
+    # another direction under the same name is not the same sensor
+    other = replace(meas, dofs=Dofs.from_labels(["105:+Y", "109:+Y"]))
+    with pytest.raises(Exception, match="no channel matches a predicted sensor"):
+        compare_orders(meas, other)

@@ -70,3 +70,53 @@ def test_a_folder_given_as_the_study_file_is_named_as_a_folder(tmp_path):
 
     with pytest.raises(StudyError, match=r"is a folder; expected a study file \(TOML\)"):
         load_study(tmp_path)
+
+
+def test_fit_order_errors_name_the_order_given():
+    import numpy as np
+
+    from emacorr import Dofs, FRFSet
+    from emacorr.ema import fit
+
+    f = np.linspace(0, 500, 201)
+    frf = FRFSet(f, np.ones((3, 1, f.size), complex), Dofs.from_labels(["1:+Z", "2:+Z", "3:+Z"]),
+                 Dofs.from_labels(["1:+Z"]), kind="accelerance")
+    with pytest.raises(ParameterError, match=r"max_order: expected at least min_order \(2\), found 1") as info:
+        fit(frf, band_hz=(50.0, 300.0), max_order=1)
+    assert "order_step" not in str(info.value)
+
+
+def test_fe_modes_outside_the_tested_band_are_said_to_be_so():
+    import numpy as np
+
+    from emacorr import Dofs, ModeSet
+    from emacorr.correlate.mac import mac
+    from emacorr.correlate.pairing import pair_modes
+    from emacorr.select import choose_modes
+
+    rng = np.random.default_rng(3)
+    phi = np.linalg.qr(rng.standard_normal((12, 4)))[0]
+    dofs = Dofs.from_labels([f"{i + 1}:+Z" for i in range(12)])
+    fe = ModeSet(np.array([500.0, 800.0, 1200.0, 2700.0]), np.full(4, 0.01), phi, dofs)
+    test = ModeSet(np.array([505.0, 790.0, 1210.0]), np.full(3, 0.01), phi[:, :3], dofs)
+    pairing = pair_modes(mac(test.shapes, fe.shapes), test.frequency_hz, fe.frequency_hz)
+    sel = choose_modes(fe, pairing, test_band_hz=(400.0, 1500.0))
+    why = {j: r for j, _, r in sel.left_out}
+    assert list(sel.fe_index) == [0, 1, 2]
+    assert why[3].startswith("outside the tested band (400-1500 Hz)")
+
+
+def test_a_truncation_option_without_truncation_is_refused_up_front(tmp_path):
+    from pathlib import Path
+
+    from emacorr.study.config import load_study
+    from emacorr.study.schema import StudyError
+
+    src = Path(__file__).resolve().parents[2] / "measurements" / "nasa_rig_study.toml"
+    text = src.read_text().replace("truncation = true", "truncation = false")
+    assert "compare_modes" in text
+    text = text.replace('"data/', f'"{src.parent.as_posix()}/data/')  # the bundled files, from another folder
+    p = tmp_path / "study.toml"
+    p.write_text(text)
+    with pytest.raises(StudyError, match=r"select\.compare_modes: has an effect only with select\.truncation"):
+        load_study(p, check_inputs=True)

@@ -65,6 +65,7 @@ def run(ctx) -> dict:
                              predicted_name="the simulate stage")
     _write(ctx.out, cmp, run_, pred, o["overlay_speeds"])
     summary = cmp.to_json()
+    summary["caveats"] = _band_caveats(ctx, cmp)
     summary["peak_lines"] = cmp.peak_lines()
     summary["measured_rpm"] = cmp.measured_rpm.tolist()
     summary["dropped_rpm"] = list(cmp.dropped_rpm)
@@ -89,8 +90,10 @@ def report(entry, study, entries) -> list:
                          "Predicted peak (rpm)": f"{d['predicted_peak_rpm']:g}",
                          "Predicted peak (m/s² 0-pk)": f"{p[ip]:.4g}",
                          "Predicted / measured at the measured peak": f"{p[im] / m[im]:.3f}"})
-    facts = (("measured records", f"{s['n_records']} ({min(s['measured_rpm']):.0f}-{max(s['measured_rpm']):.0f} rpm)"),
-             ("compared speeds", ", ".join(f"{r:g}" for r in s["speeds_rpm"])))
+    facts = (("measured records", f"{s['n_records']} in the file; {len(s['measured_rpm'])} compared "
+                                  f"({min(s['measured_rpm']):.0f}-{max(s['measured_rpm']):.0f} rpm)"),
+             ("compared speeds", ", ".join(f"{r:g}" for r in s["speeds_rpm"])),
+             *(("caveat", c) for c in s.get("caveats", [])))
     figs = figures_of(entry, sorted(n for n in entry.files() if n.startswith("orders_")),
                       captions={n: f"Measured and predicted order amplitudes, {n[7:-4]}" for n in entry.files()},
                       group="operating")
@@ -106,3 +109,29 @@ def report(entry, study, entries) -> list:
 STAGE = Stage(name="operating", title="Operating vibration: measured against predicted",
               sections={"operating": OPERATING}, depends=("simulate",), run=run, check=check, applies=applies,
               report=report)
+
+
+def _band_caveats(ctx, cmp) -> list[str]:
+    """Orders whose frequency lies above the highest casing mode the simulation kept (the reduced
+    set of the select stage): their prediction rests on the static residual of the modes left
+    out, not on a resonance, and is said to be so (one warning each)."""
+    import warnings
+
+    from ...errors import EmacorrWarning
+    from ..store import load_modes
+
+    try:
+        f_top = float(max(load_modes(ctx.entry("select").path("reduced.npz")).frequency_hz))
+    except Exception:  # noqa: BLE001 - no caveat when the reduced set cannot be read back
+        return []
+    out = []
+    for k in cmp.orders:
+        above = [float(r) for r in cmp.speeds_rpm if k * r / 60.0 > f_top]
+        if above:
+            out.append(f"order {k:g} lies above the reduced casing set's highest mode ({f_top:.0f} Hz) from "
+                       f"{min(above):.0f} rpm on ({len(above)} of {len(cmp.speeds_rpm)} speeds): the prediction there "
+                       "has no casing resonance, only the static residual of the modes left out (see the select "
+                       "stage's truncation error)")
+    for c in out:
+        warnings.warn(EmacorrWarning(f"operating: {c}"), stacklevel=2)
+    return out

@@ -65,6 +65,14 @@ def check(study) -> None:
         raise StudyError(f"{study.where('select', 'min_flex_fraction')}: needs select.bearing_dofs")
     if o["rule"] == "modes" and not o["modes"]:
         raise StudyError(f"{study.where('select', 'modes')}: rule = \"modes\" needs a list of FE mode numbers")
+    if not _truncation(study):
+        for k in ("compare_modes", "max_error_db"):
+            if study.given("select", k):
+                raise StudyError(f"{study.where('select', k)}: has an effect only with select.truncation = true (or "
+                                 f"rule = \"dominant\"/\"modes\"); set truncation = true or leave the key out")
+    if o["compare_modes"] and any(int(m) < 1 for m in o["compare_modes"]):
+        raise StudyError(f"{study.where('select', 'compare_modes')}: expected FE mode numbers >= 1, found "
+                         f"{list(o['compare_modes'])}")
     if _truncation(study) and study.options["fe"]["source"] != "housing":
         key = "truncation" if o["rule"] == "paired" else "rule"
         raise StudyError(f"{study.where('select', key)}: the truncation error needs the FE housing model (fe.source = "
@@ -128,8 +136,10 @@ def run(ctx) -> dict:
     fe, fgeom = unpack_modes(a), unpack_geometry(a)
     pairing = load_pairing(src or ctx.entry("correlate"))
     with study_error(study.where("select", "bearing_dofs")):
+        band = tuple(float(x) for x in study.options["fit"]["band_hz"])
         sel = choose_modes(fe, pairing, freq_tol_pct=o["freq_tol_pct"], min_mac=min_mac, bearing_dofs=_bearing(study),
-                           min_flex_fraction=o["min_flex_fraction"])
+                           min_flex_fraction=o["min_flex_fraction"], test_band_hz=band)
+    _warn_outside(sel, fe, f"the tested band (fit.band_hz {band[0]:g}-{band[1]:g} Hz)")
     if o["rule"] == "paired" and len(sel) == 0:
         raise StudyError(f"{study.where('select', 'freq_tol_pct')}: no FE mode is paired within "
                          f"{o['freq_tol_pct']:g} % at MAC >= {min_mac:g} ({len(pairing)} pairs found)")
@@ -234,3 +244,18 @@ def report(entry, study, entries) -> list:
 STAGE = Stage(name="select", title="Reduced mode set", sections={"select": SELECT}, depends=("fe", "correlate"),
               run=run, check=check, report=report, exports={"reduced_modes.uff": "reduced_modes.uff"},
               optional_depends=("update",), extra_key=_extra_key)
+
+
+def _warn_outside(sel, fe, what: str) -> None:
+    """One warning when FE modes are left out only because they lie outside the tested band."""
+    out = sorted(j for j, _, r in sel.left_out if r.startswith("outside the tested band"))
+    if out:
+        import warnings
+
+        from ...errors import EmacorrWarning
+
+        f = fe.frequency_hz
+        warnings.warn(EmacorrWarning(
+            f"{len(out)} FE mode(s) ({', '.join(f'{j + 1} ({f[j]:.0f} Hz)' for j in out[:6])}{' ...' if len(out) > 6 else ''}) "
+            f"lie outside {what} and are left out of the reduced set for want of a test partner; widen the test band "
+            "or narrow the FE band, or choose the set by the truncation error (rule = \"dominant\")"), stacklevel=2)
