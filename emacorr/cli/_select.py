@@ -80,25 +80,16 @@ def _numbers(text: str, option: str) -> list[int]:
 
 def _reference(args, fe):
     """The reference sweep split by casing mode, checked to number its modes as ``fe`` does."""
-    from dataclasses import replace
 
     import numpy as np
 
     from ..errors import ParameterError
     from ..fe import build_housing, load_config, solve_band
-    from ..sim.config import casing_band_hz, load_rig, parse_speeds
+    from ..sim.config import casing_band_hz
     from ..sim.dominance import modal_contributions
+    from ._simulate import rig_run
 
-    spec = load_rig(args.config)
-    speeds = parse_speeds(args.speeds, name="--speeds") if args.speeds else spec.speeds_rpm
-    opts = spec.run
-    if args.revolutions is not None:
-        if args.revolutions < 1:
-            raise ParameterError(f"--revolutions: expected >= 1, found {args.revolutions}")
-        opts = replace(opts, record_revolutions=args.revolutions)
-    workers = spec.workers if args.workers is None else args.workers
-    if workers < 1:
-        raise ParameterError(f"--workers: expected >= 1, found {workers}")
+    spec, speeds, opts, workers = rig_run(args)
     band = casing_band_hz(spec, speeds)
     hcfg = load_config(spec.raw.get("casing", {}).get("housing") or None)
     log.info("reference: the housing solved to %g Hz, %d speeds", band, len(speeds))

@@ -33,16 +33,14 @@ def add_parser(sub) -> None:
     p.set_defaults(func=run)
 
 
-def run(args) -> int:
+def rig_run(args):
+    """``(spec, speeds_rpm, RunOptions, workers)`` of the rig TOML ``--config`` with the
+    ``--speeds``, ``--revolutions`` and ``--workers`` overrides (simulate and select's reference sweep)."""
     from dataclasses import replace
 
-    from ..errors import DimensionError, ParameterError
-    from ..sim.config import build_rig, casing_band_hz, load_rig, parse_speeds
-    from ..sim.model import assemble, reduce
-    from ..sim.sweep import sweep
-    from ._common import emit_json, ensure_out_dir, report_written
+    from ..errors import ParameterError
+    from ..sim.config import load_rig, parse_speeds
 
-    t0 = time.perf_counter()
     spec = load_rig(args.config)
     speeds = parse_speeds(args.speeds, name="--speeds") if args.speeds else spec.speeds_rpm
     opts = spec.run
@@ -50,11 +48,23 @@ def run(args) -> int:
         if args.revolutions < 1:
             raise ParameterError(f"--revolutions: expected >= 1, found {args.revolutions}")
         opts = replace(opts, record_revolutions=args.revolutions)
-    if getattr(args, "time_histories", False) and not args.out:
-        raise ParameterError("--time-histories: needs --out (the folder the time histories are written to)")
     workers = spec.workers if args.workers is None else args.workers
     if workers < 1:
         raise ParameterError(f"--workers: expected >= 1, found {workers}")
+    return spec, speeds, opts, workers
+
+
+def run(args) -> int:
+    from ..errors import DimensionError, ParameterError
+    from ..sim.config import build_rig, casing_band_hz
+    from ..sim.model import assemble, reduce
+    from ..sim.sweep import sweep
+    from ._common import emit_json, ensure_out_dir, report_written
+
+    t0 = time.perf_counter()
+    spec, speeds, opts, workers = rig_run(args)
+    if getattr(args, "time_histories", False) and not args.out:
+        raise ParameterError("--time-histories: needs --out (the folder the time histories are written to)")
     modes = geometry = None
     if args.casing_modes:
         from .. import read
