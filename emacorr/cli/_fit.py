@@ -9,14 +9,17 @@ given; with ``--complex-shapes`` the complex shapes instead (UFF 55 complex), fo
 ``frf_overlay.png`` (and ``coherence.png`` when the FRFs carry coherence).
 ``--json`` prints ONE object::
 
-    {"modes": [{"frequency_hz", "damping_ratio", "mpc", "mcf", "mpd_deg", "confidence", "n_orders",
-                "onset_order", "share"}, ...],
+    {"modes": [{"frequency_hz", "damping_ratio", "mpc", "mcf", "mpd_deg", "refined", "frequency_shift",
+                "confidence", "n_orders", "onset_order", "share"}, ...],
      "reconstruction_error", "elapsed_s", "order_range": {"min_order", "max_order", "step",
      "n_modes_estimate", "source", "raised", "reason"}, "band_hz", "fit_band_hz",
+     "refinement": {"n_refined", "n_poles", "misfit_before", "misfit_after", "n_evaluations", "note"},
      "rejected_columns": [{"frequency_hz", "damping_ratio", "n_orders", "onset_order", "share",
      "reason", "detail"}, ...], "warnings": [...], "written": [paths]}
 
 Without ``--max-order`` the orders are chosen from the data (one stderr line says which and why).
+The selected poles are then refined on the FRF lines around each mode (``emacorr.ema.refine``;
+``--no-refine`` keeps the stabilization diagram's poles; ``--modes`` never refines).
 
 Every file written is listed on stderr (``emacorr: wrote PATH (SIZE)``) and in ``"written"``.
 """
@@ -52,6 +55,9 @@ def add_parser(subparsers) -> None:
     p.add_argument("--freq-tol", type=float, default=0.01, help="stability tolerance in frequency (default 0.01)")
     p.add_argument("--damp-tol", type=float, default=0.05, help="stability tolerance in damping (default 0.05)")
     p.add_argument("--vec-tol", type=float, default=0.02, help="stability tolerance 1-MAC of participation (0.02)")
+    p.add_argument("--no-refine", action="store_true",
+                   help="keep the poles of the stabilization diagram (default: refine each pole on the FRF lines "
+                        "around its mode, docs/ema.md)")
     p.add_argument("--out", default=None, metavar="FILE", help="write modes as UFF 55 (.uff/.unv) or CSV")
     p.add_argument("--complex-shapes", action="store_true",
                    help="--out writes the complex shapes (UFF 55 complex) instead of their real normal-mode approximation")
@@ -109,6 +115,7 @@ def run(args) -> int:
             freq_tol=args.freq_tol,
             damp_tol=args.damp_tol,
             vec_tol=args.vec_tol,
+            refine=not getattr(args, "no_refine", False),
         )
     except BaseException:
         if created:  # a failed fit leaves no empty --plot folder of its own making

@@ -1,7 +1,7 @@
-"""One call from FRFs to modes: order plan -> pLSCF -> stabilization -> selection -> LSFD -> quality.
+"""One call from FRFs to modes: order plan -> pLSCF -> stabilization -> selection -> refinement -> LSFD -> quality.
 
 Band edges: the fit uses a band wider than the one reported (on each side ``g`` to ``2 g``,
-``g = guard * (width + f_hi / 2) + 5 lines``, ``guard`` 0.1, the edge at a valley of the first CMIF curve so
+``g = guard * (width + f_hi / 2) + 5 lines``, ``guard`` 0.2, the edge at a valley of the first CMIF curve so
 that it does not cut a resonance; inside the data): a mode just outside the reported band is
 fitted as a mode rather than absorbed into the residuals or into a biased neighbour, and a
 mode just inside keeps its poles in the middle of the fitted data.  Every mode in the wider
@@ -28,6 +28,14 @@ published modes carry 0.88-1.08 of their band and leave an error of 0.70-1.01 wh
 extra columns 0.08-0.48 and 0.17-0.45.
 This runs before the order-ceiling check, so a late computational column does not raise the order.
 
+Refinement (``refine``, default on; not with ``modes_hz``): the selected poles, those of the guard
+zone included, are refined on the FRF lines around each mode (:mod:`.refine`: output-error least
+squares over the LSFD model in windows of 2.5 half-power bandwidths), so that a mode's estimate
+rests on the lines around it rather than on the band and the model order pLSCF took it from.  On
+the real plate (one FRF) the five modes then agree within 0.06 % across eight bands (0.1-0.3 %
+for the 3 % damped ones without it; tests/ema/test_band_invariance.py); ``guard`` 0.2 (was 0.1)
+keeps the neighbours of a narrow band's modes in the model.
+
 Where the FRFs carry coherence, pLSCF and LSFD weight each line by the square root of the mean
 coherence (``coherence_weights``): lines the excitation did not reach count less.
 """
@@ -36,7 +44,7 @@ from __future__ import annotations
 
 import time
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -48,6 +56,7 @@ from .lsfd import LSFDResult, lsfd, synthesize
 from .order import OrderPlan, plan_orders
 from .plscf import PoleEstimates, plscf
 from .quality import ReconstructionError, auto_mac, mcf, mpc, mpd, reconstruction_error
+from .refine import RefinedPoles, refine_poles
 from .selection import RejectedColumn, SelectedPoles, select_poles, select_poles_at
 from .stabilization import StabilizationResult, stabilize
 
@@ -94,6 +103,8 @@ class FitResult:
     order_plan: OrderPlan | None = None
     fit_band_hz: tuple[float, float] | None = None
     warnings: tuple = field(default=())
+    refinement: RefinedPoles | None = None
+    refined_index: np.ndarray | None = None  # per reported mode: its index in ``refinement``
 
     @property
     def confidence(self) -> np.ndarray:
@@ -112,6 +123,10 @@ class FitResult:
         for k, (f, z, a, c) in enumerate(zip(self.modes.frequency_hz, self.modes.damping_ratio, self.mpc, self.mcf)):
             m = {"frequency_hz": float(f), "damping_ratio": float(z), "mpc": float(a), "mcf": float(c),
                  "mpd_deg": float(self.mpd_deg[k])}
+            if self.refinement is not None and self.refined_index is not None:
+                j = int(self.refined_index[k])
+                m.update(refined=bool(self.refinement.refined[j]),
+                         frequency_shift=float(self.refinement.frequency_shift[j]))
             if sel.confidence is not None:
                 m.update(confidence=float(conf[k]), n_orders=int(sel.support[k]), onset_order=int(sel.onset[k]),
                          share=float(sel.share[k]))
@@ -126,6 +141,11 @@ class FitResult:
         if self.fit_band_hz is not None:
             out["band_hz"] = [float(self.band_frf.frequency_hz[0]), float(self.band_frf.frequency_hz[-1])]
             out["fit_band_hz"] = [float(x) for x in self.fit_band_hz]
+        if self.refinement is not None:
+            rf = self.refinement
+            out["refinement"] = {"n_refined": int(np.sum(rf.refined)), "n_poles": int(len(rf.poles)),
+                                 "misfit_before": float(rf.cost0), "misfit_after": float(rf.cost),
+                                 "n_evaluations": int(rf.n_evaluations), "note": rf.note}
         out["rejected_columns"] = [r.as_dict() for r in self.rejected]
         out["warnings"] = list(self.warnings)
         return out
@@ -272,10 +292,11 @@ def fit(
     vec_tol: float = 0.02,
     select_kw: dict | None = None,
     residuals: bool = True,
-    guard: float = 0.1,
+    guard: float = 0.2,
     min_mpc: float = 0.6,
     min_share: float = 0.5,
     coherence_weights: bool = True,
+    refine: bool = True,
 ) -> FitResult:
     """Identify the modes of ``frf`` in ``band_hz``.
 
@@ -286,7 +307,8 @@ def fit(
     solved by pLSCF on the band widened by ``guard`` (see the module doc); poles are marked
     stable (``freq_tol``, ``damp_tol``, ``vec_tol`` against the previous order), then selected
     automatically by clustering (:func:`.select_poles`, options ``select_kw``), or manually
-    near the frequencies ``modes_hz``; LSFD gives shapes and residuals.
+    near the frequencies ``modes_hz``; automatically selected poles are refined on the lines
+    around each mode (``refine``, :mod:`.refine`); LSFD gives shapes and residuals.
     """
     t0 = time.perf_counter()
     if band_hz is None:
@@ -360,6 +382,16 @@ def fit(
             sel = sel.take(good)
             res = lsfd(frf, sel.pole, f_lo_hz=flo, f_hi_hz=fhi, residuals=residuals,
                    coherence_weights=coherence_weights)
+    refined = None
+    if refine and len(sel) and modes_hz is None:
+        # the poles that fit the FRFs best around each mode (output error, .refine): what the
+        # linearised pLSCF poles of one order leave to the band and the order
+        refined = refine_poles(frf, sel.pole, f_lo_hz=flo, f_hi_hz=fhi, residuals=residuals,
+                               coherence_weights=coherence_weights, start=res)
+        if np.any(refined.refined):
+            sel = replace(sel, pole=refined.poles)
+            res = lsfd(frf, sel.pole, f_lo_hz=flo, f_hi_hz=fhi, residuals=residuals,
+                       coherence_weights=coherence_weights)
     fsel = sel.frequency_hz
     inside = np.flatnonzero((fsel >= lo) & (fsel <= hi))
     for b in np.setdiff1d(np.arange(len(sel)), inside):
@@ -406,4 +438,6 @@ def fit(
         order_plan=plan,
         fit_band_hz=(flo, fhi),
         warnings=tuple(notes),
+        refinement=refined,
+        refined_index=inside if refined is not None else None,
     )

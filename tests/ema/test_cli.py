@@ -41,9 +41,11 @@ def test_frf_then_fit_json_plots_and_uff55(tmp_path, capsys):
                                  "--out", str(modes_path), "--plot", str(plots), "--json"])
     assert rc == 0, err
     res = json.loads(out)  # ONE object
-    # issue #10 added the order range, the bands, the rejected columns and the warnings
+    # issue #10 added the order range, the bands, the rejected columns, the warnings and the refinement
     assert set(res) == {"modes", "reconstruction_error", "elapsed_s", "written", "order_range", "band_hz",
-                        "fit_band_hz", "rejected_columns", "warnings"}
+                        "fit_band_hz", "rejected_columns", "warnings", "refinement"}
+    assert {"refined", "frequency_shift"} <= set(res["modes"][0])
+    assert res["refinement"]["misfit_after"] <= res["refinement"]["misfit_before"]
     listed = [str(plots / n) for n in ("stabilization.png", "cmif.png", "frf_overlay.png", "coherence.png")]
     assert res["written"] == [*listed, str(modes_path)]  # issue #17: every file written is listed
     assert [ln.split(" (")[0] for ln in err.splitlines() if ln.startswith("emacorr: wrote ")] == \
@@ -52,7 +54,7 @@ def test_frf_then_fit_json_plots_and_uff55(tmp_path, capsys):
     assert len(f) == 5
     np.testing.assert_allclose(f, [128, 212, 269, 350, 456], rtol=0.03)
     assert all(set(m) == {"frequency_hz", "damping_ratio", "mpc", "mcf", "mpd_deg", "confidence", "n_orders",
-                          "onset_order", "share"} for m in res["modes"])
+                          "onset_order", "share", "refined", "frequency_shift"} for m in res["modes"])
     assert res["order_range"]["source"] == "user" and res["order_range"]["max_order"] == 40
     assert res["reconstruction_error"] < 0.15
     m = emacorr.read(modes_path).modes
