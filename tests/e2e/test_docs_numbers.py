@@ -34,7 +34,7 @@ QUOTES = [
     ("docs/study.md", "(test mode 1, {test1_hz} Hz, is {diff1_pct} % below FE mode 1 at {fe1_hz} Hz)"),
     ("docs/study.md", "mode {worst_test} ({worst_test_hz} Hz) pairs with FE {worst_fe} ({worst_fe_hz} Hz, MAC "
                       "{worst_mac}), the largest difference; FE modes {invisible_fe} do not move the test DOFs"),
-    ("docs/study.md", "Unpaired test modes {unpaired_test}; unpaired FE modes {unpaired_fe}."),
+    ("docs/study.md", "Unpaired test modes: {unpaired_test}; unpaired FE modes: {unpaired_fe}."),
     ("docs/study.md", "MAC >= 0.6) {n_selected} of the {n_fe_modes} FE modes are kept: {selected_fe_modes}. "
                       "{left_out_paired} are paired but left out for their frequency"),
     ("docs/study.md", "{n_speeds} speeds {speed_range} rpm, 4 recorded revolutions each"),
