@@ -25,6 +25,8 @@ def add_parser(subparsers) -> None:
     p.add_argument("output", metavar="OUT", help="output file")
     p.add_argument("--format", choices=("uff", "uff-binary", "csv"), default=None, help="output format")
     p.add_argument("--df-hz", type=float, default=None, help="line spacing for plain one-complex-per-line text inputs")
+    p.add_argument("--kind", choices=("receptance", "mobility", "accelerance"), default=None,
+                   help="what the values of plain one-complex-per-line text files are (default: accelerance, with a warning)")
     p.set_defaults(func=run)
 
 
@@ -52,6 +54,8 @@ def run(args) -> int:
         raise ParameterError(f"{exc} (or give the format with --format)") from None
     check_text_inputs(args.inputs, args.df_hz)
     opts = {"df_hz": args.df_hz} if args.df_hz is not None else {}
+    if args.df_hz is not None and getattr(args, "kind", None):
+        opts["kind"] = args.kind
     c = read_many(args.inputs, **opts)
     if all(x is None for x in (c.frf, c.modes, c.geometry, c.time)):
         what = f" (only {c.spectra.kind} spectra, which the writers do not take)" if c.spectra is not None else ""

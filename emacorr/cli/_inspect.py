@@ -37,6 +37,8 @@ def add_parser(subparsers) -> None:
     p.add_argument("paths", nargs="+", metavar="PATH", help="files to read")
     p.add_argument("--json", action="store_true", help="print ONE JSON object on stdout and nothing else")
     p.add_argument("--df-hz", type=float, default=None, help="line spacing for plain one-complex-per-line text files")
+    p.add_argument("--kind", choices=("receptance", "mobility", "accelerance"), default=None,
+                   help="what the values of plain one-complex-per-line text files are (default: accelerance, with a warning)")
     p.set_defaults(func=run)
 
 
@@ -144,6 +146,8 @@ def run(args) -> int:
     data = [p for p in args.paths if str(p) not in taken]
     check_text_inputs(data, args.df_hz)
     opts = {"df_hz": args.df_hz} if args.df_hz is not None else {}
+    if args.df_hz is not None and getattr(args, "kind", None):
+        opts["kind"] = args.kind
     log.info("reading %d file(s)", len(args.paths))
     if data:
         contents = read_many(data, **opts)

@@ -363,15 +363,16 @@ def read_complex_text(
     frequency_hz=None,
     df_hz: float | None = None,
     f0_hz: float = 0.0,
-    kind: str = "accelerance",
+    kind: str | None = None,
     response: str = "1:S",
     reference: str = "0:S",
 ) -> FileContents:
     """One FRF from a text file with one complex number per line (``(a+bj)``, ``a+bj`` or ``a,b``).
 
     The file has no frequency axis: pass ``frequency_hz`` (one value per line)
-    or ``df_hz`` (axis ``f0_hz + k * df_hz``).  ``kind`` defaults to
-    accelerance; ``response`` and ``reference`` label the DOFs.
+    or ``df_hz`` (axis ``f0_hz + k * df_hz``).  ``kind`` (receptance, mobility, accelerance): the file
+    cannot say; without it accelerance is taken, with a warning.  ``response`` and ``reference`` label
+    the DOFs.
     """
     p = str(path)
     lines = [ln.strip() for ln in Path(path).read_text(encoding="utf-8", errors="replace").splitlines() if ln.strip()]
@@ -401,6 +402,10 @@ def read_complex_text(
     if not np.all(np.isfinite(vals)):
         raise FileFormatError(f"{p}: {int(np.count_nonzero(~np.isfinite(vals)))} NaN/inf values")
     parse_dof(response), parse_dof(reference)
+    if kind is None:
+        warnings.warn(f"{p}: a plain text file does not say what its values are; taking them as accelerance "
+                      f"(pass kind= receptance, mobility or accelerance)", EmacorrWarning, stacklevel=3)
+        kind = "accelerance"
     frf = FRFSet(f, vals[None, None, :], Dofs.from_labels([response]), Dofs.from_labels([reference]), kind=kind,
                  name=Path(p).name)
     return FileContents(frf=frf, sources=(p,))

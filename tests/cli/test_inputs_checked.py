@@ -138,3 +138,18 @@ def test_fit_band_beyond_the_data_says_the_cap(capsys):
     _rc, _, err = _run(capsys, "fit", FRF, "--band", 3000, 5000, "--max-order", 10)  # the fit itself may find nothing
     warn = [ln for ln in err.splitlines() if ln.startswith("emacorr: warning: --band")]
     assert warn == [f"emacorr: warning: --band 3000 5000: the FRFs of {FRF} hold 0-3200 Hz; fitting 3000-3200 Hz"]
+
+
+def test_text_file_kind_is_asked_for_or_warned(capsys):
+    """A plain one-complex-per-line file cannot say what its values are (tests/data/PROVENANCE.md:
+    meas_point_1.txt holds accelerances, which nothing in the file tells): without --kind the
+    values are taken as accelerance with a warning naming the option; with --kind they are what it
+    says and nothing is warned."""
+    import json
+
+    rc, out, err = _run(capsys, "inspect", "--df-hz", 1, TEXT, "--json")
+    assert rc == 0 and json.loads(out)["frf"]["kind"] == "accelerance"
+    assert "taking them as accelerance" in err and "--kind" in err
+    rc, out, err = _run(capsys, "inspect", "--df-hz", 1, "--kind", "mobility", TEXT, "--json")
+    assert rc == 0 and json.loads(out)["frf"]["kind"] == "mobility"
+    assert "accelerance" not in err

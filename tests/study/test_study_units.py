@@ -121,3 +121,25 @@ def test_docs_list_every_key_of_every_section():
             assert f"### {sec}\n\n{markdown_table(opts)}" in doc, f"docs/study.md: section [{sec}] table is stale"
     assert (ROOT / "measurements" / "nasa_rig_study.toml").read_text().strip() in doc
     assert list(REGISTRY)[-1] == "report"
+
+
+def test_fit_advice_names_the_study_keys():
+    """A fit warning in a study names the [fit] keys, not emacorr fit's options (outside review: a
+    study said 'try --max-order 48'): the real warning of a 30-order fit of the real plate."""
+    import warnings
+
+    import emacorr
+    from emacorr.ema import fit
+    from emacorr.ema.estimate import estimate_frf
+    from emacorr.study.stages.fit import _in_study_words
+
+    time = emacorr.read(ROOT / "tests" / "data" / "mssp-image-tutorial" / "view_0.hdf5").time
+    frf = estimate_frf(time, inputs=["force"], outputs=["acc"], n_fft=12800, overlap=0.5, estimator="H1")
+    with warnings.catch_warnings(record=True) as w:
+        warnings.simplefilter("always")
+        fit(frf, band_hz=(80, 500), max_order=30)
+    msgs = [str(x.message) for x in w if "--max-order" in str(x.message)]
+    assert msgs, [str(x.message) for x in w]
+    for m in msgs:
+        t = _in_study_words(m)
+        assert "--" not in t and "fit.max_order" in t, t

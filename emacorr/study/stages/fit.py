@@ -21,7 +21,19 @@ FIT = (
     Option("freq_tol", "float", 0.01, "", "stability tolerance in frequency (relative)", lo=0.0, lo_open=True),
     Option("damp_tol", "float", 0.05, "", "stability tolerance in damping (relative)", lo=0.0, lo_open=True),
     Option("vec_tol", "float", 0.02, "", "stability tolerance 1 - MAC of the participation vectors", lo=0.0, lo_open=True),
+    Option("refine", "bool", True, "", "refine the selected poles on the FRF lines around each mode (emacorr fit "
+           "--no-refine turns it off)"),
 )
+
+#: the fit's advice names emacorr fit's options; in a study they are the [fit] keys
+_OPTION_WORDS = (("--max-order", "fit.max_order"), ("--modes", "fit.modes_hz"),
+                 ("(fit --plot)", "(stabilization.png of the fit entry)"))
+
+
+def _in_study_words(text: str) -> str:
+    for a, b in _OPTION_WORDS:
+        text = text.replace(a, b)
+    return text
 
 
 def check(study) -> None:
@@ -54,16 +66,25 @@ def run(ctx) -> dict:
     a = load_arrays(ctx.entry("frf").path("frf.npz"))
     frf = unpack_frf(a)
     geometry = unpack_geometry(a) if "geometry.node_ids" in a else None
-    with study_error(ctx.study.where("fit", "band_hz")):
+    import warnings
+
+    from ...errors import EmacorrWarning
+
+    with study_error(ctx.study.where("fit", "band_hz")), warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", EmacorrWarning)
         r = fit(frf, band_hz=o["band_hz"], max_order=o["max_order"], min_order=o["min_order"],
                 order_step=o["order_step"], modes_hz=o["modes_hz"], freq_tol=o["freq_tol"], damp_tol=o["damp_tol"],
-                vec_tol=o["vec_tol"])
+                vec_tol=o["vec_tol"], refine=o["refine"])
+    for w in caught:  # re-issued outside the block, with the study's option names
+        msg = _in_study_words(str(w.message)) if issubclass(w.category, EmacorrWarning) else w.message
+        warnings.warn(msg, w.category, stacklevel=2)
     if len(r.modes) == 0:
         raise StudyError(f"{ctx.study.where('fit', 'band_hz')}: the fit found no stable mode in "
                          f"{o['band_hz'][0]:g}-{o['band_hz'][1]:g} Hz")
     save_arrays(ctx.out / "modes.npz", {**pack_modes(r.normal_modes), "mpd_deg": np.asarray(r.mpd_deg)})
     write(ctx.out / "test_modes.uff", modes=r.normal_modes, geometry=geometry)
     summary = r.summary()
+    summary["warnings"] = [_in_study_words(t) for t in summary["warnings"]]
     rows = pd.DataFrame(summary["modes"])
     rows.insert(0, "mode", np.arange(1, len(rows) + 1))
     rows.to_csv(ctx.out / "modes.csv", index=False, lineterminator="\n")

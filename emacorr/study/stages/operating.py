@@ -117,12 +117,12 @@ def _band_caveats(ctx, cmp) -> list[str]:
     out, not on a resonance, and is said to be so (one warning each)."""
     import warnings
 
-    from ...errors import EmacorrWarning
+    from ...errors import EmacorrError, EmacorrWarning
     from ..store import load_modes
 
     try:
         f_top = float(max(load_modes(ctx.entry("select").path("reduced.npz")).frequency_hz))
-    except Exception:  # noqa: BLE001 - no caveat when the reduced set cannot be read back
+    except (EmacorrError, OSError, KeyError, ValueError):  # no caveat when the reduced set cannot be read back
         return []
     out = []
     for k in cmp.orders:

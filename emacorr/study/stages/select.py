@@ -182,7 +182,7 @@ def run(ctx) -> dict:
         sets = [("kept", idx)]
         if o["compare_modes"]:
             with study_error(study.where("select", "compare_modes")):
-                sets.append((o["compare_label"], c.index_of(o["compare_modes"], what="select.compare_modes")))
+                sets.append((o["compare_label"], c.index_of(o["compare_modes"], what="FE mode numbers")))
         if o["rule"] != "dominant":
             sets.append((f"dominant within {o['max_error_db']:g} dB", dominant))
         reps = [set_report(c, s, label, floor_db=o["floor_db"]) for label, s in sets]
