@@ -1,11 +1,15 @@
-"""``emacorr study STUDY.toml [--out DIR] [--force] [--until STAGE] [--json]`` (and the global options).
+"""``emacorr study STUDY.toml [--out DIR] [--force] [--until STAGE] [--keep-cache N] [--json]`` (and the global options).
 
 Validates the whole study file first (unknown keys, types, files, bands, speeds; one
 ``emacorr: error:`` line naming the file and the key, exit 2, nothing written), then runs the
 stages, reusing cached results under ``DIR/cache/``.  ``--json`` prints ONE object::
 
     {"stages": {STAGE: {"summary": <the sub-command's JSON>, "elapsed_s", "cached"}},
-     "report": "<DIR/report.html>", "table2_csv": "<DIR/table2.csv>", "written": [...], "elapsed_s"}
+     "report": "<DIR/report.html>", "table2_csv": "<DIR/table2.csv>", "written": [...], "elapsed_s",
+     "cache_pruned": [entry folders removed]}
+
+After the run each stage's cache keeps the entry this run used and the ``--keep-cache`` (3) most
+recently used others; older entries are removed (the cache no longer grows without bound).
 """
 
 from __future__ import annotations
@@ -34,6 +38,9 @@ def add_parser(subparsers) -> None:
     p.add_argument("--force", action="store_true", help="rerun every stage (ignore the cache)")
     p.add_argument("--until", choices=REGISTRY, default=None, metavar="STAGE",
                    help=f"stop after this stage ({', '.join(REGISTRY)})")
+    p.add_argument("--keep-cache", type=int, default=None, metavar="N",
+                   help="cache entries kept per stage besides the ones this run used (default 3: earlier options "
+                        "one may return to); older ones are removed after the run")
     p.add_argument("--json", action="store_true", help="print ONE JSON object on stdout")
     p.set_defaults(func=run)
 
@@ -53,7 +60,13 @@ def run(args) -> int:
     out = args.out if args.out is not None else default_out(args.study_file)
     study = load_study(args.study_file)  # every check that can fail before any work
     check_out_dir(out)
-    result = run_study(study, out, force=args.force, until=args.until)
+    from ..errors import ParameterError
+    from ..study.runner import KEEP_CACHE
+
+    keep = KEEP_CACHE if args.keep_cache is None else args.keep_cache
+    if keep < 0:
+        raise ParameterError(f"--keep-cache: expected a number of entries >= 0, found {keep}")
+    result = run_study(study, out, force=args.force, until=args.until, keep_cache=keep)
     result["written"] = report_written(args, result["written"])
     if args.json:
         emit_json(result)

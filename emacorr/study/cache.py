@@ -88,7 +88,33 @@ class Cache:
             e = Entry.open(f)
         except (OSError, ValueError, KeyError):
             return None
-        return e if e.key == key and e.stage == stage else None
+        if e.key != key or e.stage != stage:
+            return None
+        with contextlib.suppress(OSError):
+            os.utime(f)  # last use, for prune()
+        return e
+
+    def prune(self, current: dict[str, str], keep: int) -> list[str]:
+        """Remove the entries of the stages in ``current`` ({stage: key}) beyond the current one and the
+        ``keep`` most recently used others of that stage; returns the names removed.  Call it with the
+        cache held (:meth:`locked`)."""
+        if keep < 0:
+            raise ValueError(f"keep: expected >= 0, found {keep}")
+        removed = []
+        for stage, key in current.items():
+            mine = self.folder(stage, key).name
+            others = [p for p in self.root.glob(f"{stage}-*") if p.is_dir() and p.name != mine
+                      and (p / "manifest.json").is_file()]
+            others.sort(key=lambda p: p.stat().st_mtime, reverse=True)
+            for p in others[keep:]:
+                old = self.root / f".old-{p.name}-{os.getpid()}"
+                try:
+                    os.rename(p, old)  # out of sight at once; the removal may take a while
+                except OSError:
+                    continue
+                shutil.rmtree(old, ignore_errors=True)
+                removed.append(p.name)
+        return removed
 
     @contextlib.contextmanager
     def locked(self) -> Iterator[None]:

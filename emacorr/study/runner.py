@@ -64,8 +64,16 @@ def _log(path: Path, **rec) -> None:
         os.fsync(fh.fileno())
 
 
-def run_study(study: Study, out: str | os.PathLike, *, force: bool = False, until: str | None = None) -> dict:
-    """Run (or reuse) every stage of ``study`` into ``out``; returns the ``--json`` object."""
+#: cache entries kept per stage besides the current one (emacorr study --keep-cache)
+KEEP_CACHE = 3
+
+
+def run_study(study: Study, out: str | os.PathLike, *, force: bool = False, until: str | None = None,
+              keep_cache: int | None = KEEP_CACHE) -> dict:
+    """Run (or reuse) every stage of ``study`` into ``out``; returns the ``--json`` object.
+
+    After the run, each stage's cache keeps the entry used now and the ``keep_cache`` most recently
+    used others (earlier options one may return to); older ones are removed (``None``: none)."""
     t0 = time.perf_counter()
     out = check_out_dir(out)
     stages = plan(study, until)
@@ -94,6 +102,11 @@ def run_study(study: Study, out: str | os.PathLike, *, force: bool = False, unti
             entries[st.name] = entry
             result["stages"][st.name] = {"summary": entry.summary, "elapsed_s": elapsed, "cached": cached}
             bar.update(1)
+        pruned = [] if keep_cache is None else cache.prune({n: e.key for n, e in entries.items()}, keep_cache)
+    if pruned:
+        log.info("cache: removed %d older entries (keeping %d per stage besides the current one)", len(pruned),
+                 keep_cache)
+    result["cache_pruned"] = pruned
     written = _export(out, entries)
     result["report"] = str(out / "report.html") if "report" in entries else None
     result["table2_csv"] = str(out / "table2.csv") if (out / "table2.csv").is_file() and "report" in entries else None

@@ -143,3 +143,32 @@ def test_fit_advice_names_the_study_keys():
     for m in msgs:
         t = _in_study_words(m)
         assert "--" not in t and "fit.max_order" in t, t
+
+
+def test_cache_prune_keeps_the_current_and_the_most_recent(tmp_path):
+    """Cache.prune: per stage the current entry and the `keep` most recently used others stay, older
+    ones go; other stages and the lock are untouched; keep < 0 is refused."""
+    import json
+    import os
+
+    from emacorr.study.cache import Cache
+
+    c = Cache(tmp_path / "cache")
+    c.root.mkdir()
+    keys = {f"k{i}" + "0" * 30: 1000.0 + i for i in range(5)}
+    for k, t in keys.items():
+        f = c.folder("fit", k)
+        f.mkdir()
+        (f / "manifest.json").write_text(json.dumps({"stage": "fit", "key": k}))
+        os.utime(f, (t, t))
+    other = c.folder("fe", "x" * 32)
+    other.mkdir()
+    (other / "manifest.json").write_text("{}")
+    current = "k0" + "0" * 30  # the oldest is the one in use
+    removed = c.prune({"fit": current}, keep=2)
+    left = sorted(p.name for p in c.root.glob("fit-*"))
+    assert left == sorted(c.folder("fit", k).name for k in (current, "k4" + "0" * 30, "k3" + "0" * 30))
+    assert sorted(removed) == sorted(c.folder("fit", k).name for k in ("k1" + "0" * 30, "k2" + "0" * 30))
+    assert other.is_dir() and not list(c.root.glob(".old-*"))
+    with pytest.raises(ValueError):
+        c.prune({"fit": current}, keep=-1)
