@@ -22,7 +22,8 @@ pytestmark = pytest.mark.slow
 
 def test_json_shape(clean_run):
     _study, out, j = clean_run
-    assert set(j) == {"stages", "report", "table2_csv", "written", "elapsed_s"}
+    assert set(j) == {"stages", "report", "table2_csv", "written", "elapsed_s", "cache_pruned"}
+    assert j["cache_pruned"] == []  # a first run has nothing older
     assert list(j["stages"]) == STAGES
     for name, s in j["stages"].items():
         assert set(s) == {"summary", "elapsed_s", "cached"}, name
