@@ -155,6 +155,7 @@ def sweep(msys: LinearSystem, speeds_rpm, options: RunOptions = RunOptions(), *,
     n_groups = workers if dask_address is None else max(workers, 2)
     with blas_threads(1):
         groups = split_speeds(msys, rpm, n_groups, options)
+    _warn_long(groups, options, workers)
     if dask_address is not None:
         try:
             from dask.distributed import Client
@@ -179,6 +180,30 @@ def sweep(msys: LinearSystem, speeds_rpm, options: RunOptions = RunOptions(), *,
     result = SweepResult(tuple(parts), time.perf_counter() - t0)
     _warn_unsettled(result, options)
     return result
+
+
+#: measured cost of one speed-step in a batch (BENCHMARKS.md, simulator: 0.0078 ms) and the estimated
+#: duration above which a sweep says what it is about to do
+SPEED_STEP_S = 8e-6
+LONG_SWEEP_S = 120.0
+
+
+def _warn_long(groups, options: RunOptions, workers: int) -> None:
+    """One warning, before the work, when the sweep would integrate for minutes: how many speed-steps,
+    about how long, and which speed asks for them (the RK4 step is set by the stiffest mode, so a low
+    speed needs many steps per revolution)."""
+    revs = options.max_runin_revolutions + options.record_revolutions
+    work = [(len(g) * p.steps_per_rev * revs, float(np.min(g)), p.steps_per_rev) for g, p in groups]
+    total = sum(w for w, _, _ in work)
+    est = total * SPEED_STEP_S / max(1, min(workers, len(groups)))
+    if est <= LONG_SWEEP_S:
+        return
+    _, slow_rpm, n_rev = max(work)
+    warnings.warn(f"sweep: about {total / 1e6:.0f} million speed-steps (at most {revs} revolutions per speed), "
+                  f"roughly {est / 60:.0f} min at the measured {SPEED_STEP_S * 1e6:g} us per speed-step: the speeds "
+                  f"from {slow_rpm:g} rpm take {n_rev} steps per revolution (the RK4 step follows the stiffest "
+                  f"mode, not the speed); fewer or higher speeds, fewer revolutions or a lower rotor/casing "
+                  f"cutoff shorten it", EmacorrWarning, stacklevel=3)
 
 
 def _warn_unsettled(result: SweepResult, options: RunOptions) -> None:

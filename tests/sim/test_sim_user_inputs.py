@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import warnings
 
+import numpy as np
 import pytest
 from simrigs import two_shaft
 
@@ -120,3 +121,23 @@ def test_a_truncation_option_without_truncation_is_refused_up_front(tmp_path):
     p.write_text(text)
     with pytest.raises(StudyError, match=r"select\.compare_modes: has an effect only with select\.truncation"):
         load_study(p, check_inputs=True)
+
+
+def test_a_sweep_that_would_run_for_minutes_says_so_before_the_work():
+    """Outside review: `simulate --speeds 10:5:1` ran for minutes without a word.  The RK4 step is
+    set by the stiffest mode, so the steps per revolution grow as 1/rpm: at 5 rpm the two-shaft rig
+    needs 1000x the steps per revolution of 5000 rpm.  The plan (no integration) is checked; a
+    speed whose plan is cheap says nothing."""
+    from emacorr.sim.sweep import _warn_long, split_speeds
+
+    ms = reduce(assemble(two_shaft(n_nodes=5)), 8000.0)
+    opts = RunOptions()
+    for rpm, expect in (([5.0, 6.0], True), ([3000.0], False)):
+        groups = split_speeds(ms, np.asarray(rpm), 1, opts)
+        with warnings.catch_warnings(record=True) as w:
+            warnings.simplefilter("always")
+            _warn_long(groups, opts, 1)
+        msg = [str(x.message) for x in w if "million speed-steps" in str(x.message)]
+        assert bool(msg) is expect, (rpm, msg)
+        if expect:
+            assert "5 rpm" in msg[0] and "steps per revolution" in msg[0]
