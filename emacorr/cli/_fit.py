@@ -48,6 +48,9 @@ def add_parser(subparsers) -> None:
     p.add_argument("frf_file", metavar="FRF_FILE", help="file holding the FRFs (UFF 58/58b, CSV ...)")
     p.add_argument("--geometry", default=None, metavar="FILE", help="geometry file (merged; written with --out)")
     p.add_argument("--band", nargs=2, type=float, required=True, metavar=("F_LO", "F_HI"), help="band in Hz")
+    p.add_argument("--df-hz", type=float, default=None, help="line spacing of a plain one-complex-per-line text FRF_FILE")
+    p.add_argument("--kind", choices=("receptance", "mobility", "accelerance"), default=None,
+                   help="what the values of a plain text FRF_FILE are (default: accelerance, with a warning)")
     p.add_argument("--max-order", type=int, default=None,
                    help="highest model order (default: chosen from the data, see docs/ema.md)")
     p.add_argument("--min-order", type=int, default=2, help="lowest model order (default 2)")
@@ -75,7 +78,13 @@ def run(args) -> int:
 
     # every input and output checked before the (long) fit
     check_out_file(args.out, option="--out", suffixes=MODE_FILE_SUFFIXES)
-    c = read(args.frf_file)
+    from ._common import check_text_inputs
+
+    check_text_inputs([args.frf_file], args.df_hz)
+    opts = {"df_hz": args.df_hz} if args.df_hz is not None else {}
+    if args.df_hz is not None and args.kind:
+        opts["kind"] = args.kind
+    c = read(args.frf_file, **opts)
     if c.frf is None:
         hint = " (time data: run 'emacorr frf' first)" if c.time is not None else ""
         raise ParameterError(f"FRF_FILE {args.frf_file}: holds no FRFs{hint}")

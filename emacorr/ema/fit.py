@@ -9,10 +9,15 @@ band enters the LSFD model (with the upper and lower residuals); only those insi
 reported band are returned.  Columns whose mode lies in the guard zone are listed among the
 rejected columns with reason "out_of_band".  After LSFD, modes whose shape is nearly fully
 complex (MPC below ``min_mpc``, default 0.6, with three or more responses: the random shape of a noise
-pole) are rejected (reason "mpc") and the LSFD is repeated without them.  With three or more FRFs,
-long columns of stable poles in the band rejected as short (at least ``NEAR_MISS`` = 85 % of the
-length required), intermittent, low-confidence, unstable or shadow are named in a warning: on the
-virtual housing test they include the as-built 2704.89, 2829.84 and 2914.78 Hz modes.
+pole) are rejected (reason "mpc") and the LSFD is repeated without them until every shape passes
+(again after the refinement).  With three or more FRFs, columns of stable poles in the band at
+least ``NEAR_MISS`` (1.2) times the length required but rejected as intermittent, low-confidence,
+unstable or shadow, or rejected as short with at least 85 % of the length and 20 orders, are named in
+a warning: on the virtual housing test they include the as-built
+2704.89, 2829.84 and 2914.78 Hz modes.  A reported band the modes reproduce worse than
+``POOR_RECONSTRUCTION`` (0.3) is warned about; refinement is skipped where the model fits the
+fitted band worse than ``REFINE_MAX_MISFIT`` (0.15 weighted) and its poles are kept only when
+the whole fitted band is then fitted better.
 
 With fewer than three FRFs neither the vector criterion nor MPC can tell a computational pole from
 a mode (one FRF: every participation vector and every shape is a scalar), and a high model order
@@ -123,10 +128,12 @@ class FitResult:
         for k, (f, z, a, c) in enumerate(zip(self.modes.frequency_hz, self.modes.damping_ratio, self.mpc, self.mcf)):
             m = {"frequency_hz": float(f), "damping_ratio": float(z), "mpc": float(a), "mcf": float(c),
                  "mpd_deg": float(self.mpd_deg[k])}
-            if self.refinement is not None and self.refined_index is not None:
+            rf = self.refinement
+            if rf is not None and self.refined_index is not None and rf.accepted:
                 j = int(self.refined_index[k])
-                m.update(refined=bool(self.refinement.refined[j]),
-                         frequency_shift=float(self.refinement.frequency_shift[j]))
+                m.update(refined=bool(rf.refined[j]), frequency_shift=float(rf.frequency_shift[j]))
+            else:
+                m.update(refined=False, frequency_shift=0.0)
             if sel.confidence is not None:
                 m.update(confidence=float(conf[k]), n_orders=int(sel.support[k]), onset_order=int(sel.onset[k]),
                          share=float(sel.share[k]))
@@ -141,10 +148,13 @@ class FitResult:
         if self.fit_band_hz is not None:
             out["band_hz"] = [float(self.band_frf.frequency_hz[0]), float(self.band_frf.frequency_hz[-1])]
             out["fit_band_hz"] = [float(x) for x in self.fit_band_hz]
-        if self.refinement is not None:
-            rf = self.refinement
-            out["refinement"] = {"n_refined": int(np.sum(rf.refined)), "n_poles": int(len(rf.poles)),
-                                 "misfit_before": float(rf.cost0), "misfit_after": float(rf.cost),
+        rf = self.refinement
+        if rf is None:
+            out["refinement"] = {"enabled": False}
+        else:
+            out["refinement"] = {"enabled": True, "accepted": bool(rf.accepted),
+                                 "n_refined": int(np.sum(rf.refined)) if rf.accepted else 0, "n_poles": int(len(rf.poles)),
+                                 "misfit_before": float(rf.misfit_before), "misfit_after": float(rf.misfit_after),
                                  "n_evaluations": int(rf.n_evaluations), "note": rf.note}
         out["rejected_columns"] = [r.as_dict() for r in self.rejected]
         out["warnings"] = list(self.warnings)
@@ -246,6 +256,37 @@ def _drop_weak(frf, sel, flo, fhi, *, residuals, coherence_weights, min_share, u
     return sel, extra
 
 
+def _drop_mpc(frf, sel, res, min_mpc, lsq):
+    """Reject modes whose LSFD shape MPC is below ``min_mpc`` (reason "mpc") and repeat the LSFD until
+    every remaining shape passes (removing one mode changes the others' shapes)."""
+    out = []
+    for _ in range(len(sel)):
+        a = mpc(res.modes.shapes)
+        bad = np.flatnonzero(a < min_mpc)
+        if not bad.size or bad.size >= len(sel):
+            break
+        for b in bad:
+            out.append(RejectedColumn(float(sel.frequency_hz[b]), float(sel.damping_ratio[b]), int(sel.support[b]),
+                                      int(sel.onset[b]), float(sel.share[b]), "mpc",
+                                      f"LSFD shape MPC {a[b]:.2f} < {min_mpc:g} (a noise pole's random shape)"))
+        sel = sel.take(np.setdiff1d(np.arange(len(sel)), bad))
+        res = lsfd(frf, sel.pole, **lsq)
+    return sel, res, out
+
+
+def _misfit(frf, res, lsq) -> float:
+    """||W (H - H_model)||^2 / ||W H||^2 over the fitted band (W the LSFD's coherence weights)."""
+    fb = frf.band(max(lsq["f_lo_hz"], np.nextafter(0.0, 1.0)), lsq["f_hi_hz"])
+    h = np.asarray(fb.data)
+    d = h - res.synthesize(fb.frequency_hz)
+    w2 = np.ones(h.shape[-1])
+    if lsq["coherence_weights"] and fb.coherence is not None:
+        w2 = np.clip(np.mean(fb.coherence, axis=(0, 1)), 0.0, 1.0)
+    num = float(np.sum((np.abs(d) ** 2).sum(axis=(0, 1)) * w2))
+    den = float(np.sum((np.abs(h) ** 2).sum(axis=(0, 1)) * w2))
+    return num / den if den > 0 else 0.0
+
+
 def _no_mode_note(rejected, lo: float, hi: float, n_max: int = 4) -> str:
     """'no mode in lo..hi Hz', naming the rejected columns of the band (longest first) and why."""
     near = sorted((r for r in rejected if lo <= r.frequency_hz <= hi and r.reason != "out_of_band"),
@@ -258,16 +299,29 @@ def _no_mode_note(rejected, lo: float, hi: float, n_max: int = 4) -> str:
             f"Widen the band (away from the data edge) or set --max-order / --modes")
 
 
-#: a rejected column at least this share of the "short" threshold long is a near miss (warned about)
-NEAR_MISS = 0.85
+#: refinement only where the modal model fits the fitted band to at least this weighted misfit
+#: (||W(H - H_model)||^2 / ||W H||^2; the plate's bands 0.02-0.08, a band whose neighbour mode the
+#: model lacks 0.42)
+REFINE_MAX_MISFIT = 0.15
+#: a reported band reproduced worse than this (reconstruction error) gets a warning
+POOR_RECONSTRUCTION = 0.3
+
+#: a rejected column at least this many times the "short" threshold long is a near miss (warned about;
+#: shorter ones are the noise columns of almost every fit)
+NEAR_MISS = 1.2
 _NEAR_MISS_REASONS = ("short", "intermittent", "low_confidence", "shadow", "unstable")
+#: a column rejected as short is a near miss from NEAR_MISS_SHORT of the length required, and only if
+#: it is stable at NEAR_MISS_MIN_ORDERS orders or more (the few-order noise columns of a clean fit are not)
+NEAR_MISS_SHORT = 0.85
+NEAR_MISS_MIN_ORDERS = 20
 
 
 def _near_miss_note(rejected, lo: float, hi: float, long: float, n_max: int = 5) -> str | None:
     """A warning naming the long columns of stable poles in ``lo..hi`` that did not become modes for
     a reason a close or late-separating mode can fail (see ``_NEAR_MISS_REASONS``); None if none."""
     near = sorted((r for r in rejected if lo <= r.frequency_hz <= hi and r.reason in _NEAR_MISS_REASONS
-                   and r.n_orders >= (NEAR_MISS * long if r.reason == "short" else long)),
+                   and (r.n_orders >= max(NEAR_MISS_SHORT * long, NEAR_MISS_MIN_ORDERS) if r.reason == "short"
+                        else r.n_orders >= NEAR_MISS * long)),
                   key=lambda r: -r.n_orders)
     if not near:
         return None
@@ -357,41 +411,59 @@ def fit(
                              f"{plan.reason}; raised to {top} (stable columns started near the top order)",
                              raised=plan.raised + 1, cap=plan.cap)
             continue
-        opt = "max_order (--max-order)" if plan.source == "user" else "the automatic order ceiling"
+        opt = "the order ceiling you gave" if plan.source == "user" else "the automatic order ceiling"
+        n_lines = int(frf.band(flo, fhi).n_lines)
+        more = int(np.ceil(RAISE_FACTOR * plan.max_order))
+        # pLSCF needs more lines than the order: past that only a narrower band (fewer modes) helps
+        advice = (f"try --max-order {more} or a narrower band" if more < n_lines else
+                  f"the {n_lines} lines of the fitted band allow no higher order: fit a narrower band")
         notes.append(f"stable columns still start near the top model order {plan.max_order} in {lo:g}..{hi:g} Hz: "
-                     f"{opt} may limit the modes found; try --max-order {int(np.ceil(RAISE_FACTOR * plan.max_order))} "
-                     f"or a narrower band")
+                     f"{opt} may limit the modes found; {advice}")
         break
     if modes_hz is None and frf.shape[0] * frf.shape[1] < 3 and min_share > 0:
         # the order is settled: now also drop the modes the rest of the model does not need
         sel, more = _drop_weak(frf, sel, flo, fhi, residuals=residuals, coherence_weights=coherence_weights,
                                min_share=min_share)
         weak = list(weak) + more
-    res = lsfd(frf, sel.pole, f_lo_hz=flo, f_hi_hz=fhi, residuals=residuals,
-                   coherence_weights=coherence_weights)
+    kw = select_kw or {}
+    long = kw.get("min_orders") or max(4, int(np.ceil(kw.get("min_length", 0.2) * len(plan.orders))))
+    lsq = {"f_lo_hz": flo, "f_hi_hz": fhi, "residuals": residuals, "coherence_weights": coherence_weights}
+    res = lsfd(frf, sel.pole, **lsq)
     extra = list(weak)
-    if modes_hz is None and res.modes.shapes.shape[0] >= 3:
-        bad = np.flatnonzero(mpc(res.modes.shapes) < min_mpc)
-        if bad.size and bad.size < len(sel):
-            a = mpc(res.modes.shapes)
-            for b in bad:
-                extra.append(RejectedColumn(float(sel.frequency_hz[b]), float(sel.damping_ratio[b]), int(sel.support[b]),
-                                            int(sel.onset[b]), float(sel.share[b]), "mpc",
-                                            f"LSFD shape MPC {a[b]:.2f} < {min_mpc:g} (a noise pole's random shape)"))
-            good = np.setdiff1d(np.arange(len(sel)), bad)
-            sel = sel.take(good)
-            res = lsfd(frf, sel.pole, f_lo_hz=flo, f_hi_hz=fhi, residuals=residuals,
-                   coherence_weights=coherence_weights)
+    check_mpc = modes_hz is None and res.modes.shapes.shape[0] >= 3
+    if check_mpc:
+        sel, res, bad = _drop_mpc(frf, sel, res, min_mpc, lsq)
+        extra += bad
     refined = None
-    if refine and len(sel) and modes_hz is None:
+    m_start = _misfit(frf, res, lsq) if refine and len(sel) and modes_hz is None else None
+    if m_start is not None and m_start > REFINE_MAX_MISFIT:
+        notes.append(f"pole refinement skipped: the modal model fits {flo:g}..{fhi:g} Hz only to a weighted misfit "
+                     f"of {m_start:.2f} (> {REFINE_MAX_MISFIT:g}): modes are missing from it or the data are not "
+                     f"modal there, and refined poles would bend towards what is missing")
+        refined = RefinedPoles(sel.pole.copy(), sel.pole.copy(), np.zeros(len(sel), bool), np.nan, np.nan, 0,
+                               "skipped: the model does not describe the fitted band", accepted=False,
+                               misfit_before=m_start, misfit_after=m_start)
+    elif m_start is not None:
         # the poles that fit the FRFs best around each mode (output error, .refine): what the
-        # linearised pLSCF poles of one order leave to the band and the order
-        refined = refine_poles(frf, sel.pole, f_lo_hz=flo, f_hi_hz=fhi, residuals=residuals,
-                               coherence_weights=coherence_weights, start=res)
-        if np.any(refined.refined):
-            sel = replace(sel, pole=refined.poles)
-            res = lsfd(frf, sel.pole, f_lo_hz=flo, f_hi_hz=fhi, residuals=residuals,
-                       coherence_weights=coherence_weights)
+        # linearised pLSCF poles of one order leave to the band and the order; kept only when the
+        # whole model then fits the fitted band better (a window can gain by bending a pole
+        # towards a mode the model lacks)
+        refined = refine_poles(frf, sel.pole, f_lo_hz=flo, f_hi_hz=fhi, start=res, **{
+            k: lsq[k] for k in ("residuals", "coherence_weights")})
+        if not np.any(refined.refined):
+            refined = replace(refined, accepted=False, misfit_before=m_start, misfit_after=m_start)
+        else:
+            res2 = lsfd(frf, refined.poles, **lsq)
+            m0, m1 = m_start, _misfit(frf, res2, lsq)
+            if m1 < m0:
+                sel, res = replace(sel, pole=refined.poles), res2
+                if check_mpc:
+                    sel, res, bad = _drop_mpc(frf, sel, res, min_mpc, lsq)
+                    extra += bad
+            why = "" if m1 < m0 else (f"the estimated poles were kept: the refined ones fit {flo:g}..{fhi:g} Hz "
+                                      f"no better (weighted misfit {m1:.4g} against {m0:.4g})")
+            refined = replace(refined, accepted=bool(m1 < m0), misfit_before=m0, misfit_after=min(m0, m1),
+                              note="; ".join(x for x in (why, refined.note) if x))
     fsel = sel.frequency_hz
     inside = np.flatnonzero((fsel >= lo) & (fsel <= hi))
     for b in np.setdiff1d(np.arange(len(sel)), inside):
@@ -406,9 +478,6 @@ def fit(
     elif modes_hz is None and frf.shape[0] * frf.shape[1] >= 3:
         # (with one or two FRFs the long rejected columns are curve-fit poles: on the real plate none
         # of them lies at a published mode; there the 'weak' test decides)
-        kw = select_kw or {}
-        n_solved = len(plan.orders)
-        long = kw.get("min_orders") or max(4, int(np.ceil(kw.get("min_length", 0.2) * n_solved)))
         nm = _near_miss_note(rep.rejected, lo, hi, long)
         if nm:
             notes.append(nm)
@@ -417,7 +486,21 @@ def fit(
     band = frf.band(max(lo, np.nextafter(0.0, 1.0)), hi)
     syn = res.synthesize(band.frequency_hz)
     rec = reconstruction_error(band, syn)
+    if len(inside) and rec.overall > POOR_RECONSTRUCTION:
+        n = f"the {len(inside)} modes reproduce the FRFs of {lo:g}..{hi:g} Hz only to a reconstruction error of " \
+            f"{rec.overall:.2f}: they may not describe these data (noise, too few lines per mode, modes outside " \
+            f"the model); check the FRF overlay (frf_overlay.png) before using them"
+        notes.append(n)
+        warnings.warn(n, EmacorrWarning, stacklevel=2)
     modes, normal = res.modes.select(inside), res.normal_modes.select(inside)
+    df = float(np.median(np.diff(band.frequency_hz))) if band.n_lines > 1 else 0.0
+    narrow = [(f, z) for f, z in zip(modes.frequency_hz, modes.damping_ratio) if 2 * z * f < df]
+    if narrow:
+        n = (f"{len(narrow)} mode(s) have a half-power bandwidth (2 zeta f) narrower than the line spacing "
+             f"{df:g} Hz: " + ", ".join(f"{f:.2f} Hz ({100 * z:.3g} %)" for f, z in narrow[:6])
+             + "; their damping is not resolved by these lines (longer records give finer lines)")
+        notes.append(n)
+        warnings.warn(n, EmacorrWarning, stacklevel=2)
     shapes = modes.shapes
     return FitResult(
         modes=modes,
@@ -439,5 +522,7 @@ def fit(
         fit_band_hz=(flo, fhi),
         warnings=tuple(notes),
         refinement=refined,
-        refined_index=inside if refined is not None else None,
+        refined_index=(None if refined is None else  # each reported mode's entry in the refinement
+                       np.array([int(np.argmin(np.abs((refined.poles if refined.accepted else refined.initial) - p)))
+                                 for p in modes.poles], dtype=int)),
     )

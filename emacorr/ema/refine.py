@@ -43,7 +43,8 @@ and within a factor ``damping_factor`` (3) in damping of where it started, and a
 other poles; a pole that leaves those bounds keeps its start (refinement sharpens the poles the
 stabilisation diagram found, it does not move a pole onto another mode), as does a window whose
 misfit does not drop.  A window that already fits to 0.01 % RMS (``EXACT_COST``, noise-free data)
-is left as it is; a window that leaves the fitted band or holds too few lines is not refined.
+is left as it is; a window reaching past the fitted band is cut at its edge, and one that then
+holds too few lines is not refined.
 The result says which poles moved and why the others did not.
 """
 
@@ -92,6 +93,9 @@ class RefinedPoles:
     cost: float
     n_evaluations: int
     note: str = ""
+    accepted: bool = True           # set by fit: the refined poles fit the whole band better
+    misfit_before: float = float("nan")  # fit: weighted misfit of the whole fitted band, before / after
+    misfit_after: float = float("nan")
 
     @property
     def frequency_shift(self) -> np.ndarray:
@@ -306,13 +310,14 @@ def refine_poles(
             reach = half if h_all.shape[1] <= FEW_COLUMNS else JOINT * half / (2 * window)
             for grp in _clusters(fr[idx_free], reach[idx_free]):
                 g = idx_free[grp]
-                a, b = float(np.min(fr[g] - half[g])), float(np.max(fr[g] + half[g]))
+                # (a window reaching past the fitted band is cut at its edge: the data end there)
+                a, b = max(lo, float(np.min(fr[g] - half[g]))), min(hi, float(np.max(fr[g] + half[g])))
                 sel = (f_all >= a) & (f_all <= b)
                 others = np.setdiff1d(np.arange(n_m), g)
                 near = others[(fr[others] + NEAR * half[others] >= a) & (fr[others] - NEAR * half[others] <= b)]
                 # real equations (2 per line) at least the linear unknowns plus twice the free parameters
                 n_need = 2 * (len(g) + len(near)) + (2 if residuals else 0) + 2 * 2 * len(g)
-                if 2 * int(sel.sum()) < n_need or not (a >= lo - 1e-9 and b <= hi + 1e-9):
+                if 2 * int(sel.sum()) < n_need or not np.all((fr[g] >= a) & (fr[g] <= b)):
                     skipped.extend(g.tolist())
                     continue
                 far = np.setdiff1d(others, near)
@@ -336,6 +341,7 @@ def refine_poles(
         notes.append(f"{kept.size} pole(s) kept as estimated (the refinement ran to its bound, onto another pole "
                      f"or did not lower the misfit): " + ", ".join(f"{x:.2f} Hz" for x in fr[kept]))
     if skipped:
-        notes.append(f"{len(skipped)} pole(s) not refined (their window of {window:g} half-power bandwidths leaves "
-                     f"the fitted band or holds too few lines): " + ", ".join(f"{x:.2f} Hz" for x in fr[skipped]))
+        notes.append(f"{len(skipped)} pole(s) not refined (their window of {window:g} half-power bandwidths, cut at "
+                     f"the fitted band, holds too few lines or not the pole itself): "
+                     + ", ".join(f"{x:.2f} Hz" for x in fr[skipped]))
     return RefinedPoles(out, p0.copy(), moved, cost0, cost, nfev, "; ".join(notes))

@@ -121,3 +121,67 @@ def test_stabilization_chart_stays_readable_with_many_rejected_columns(mck):
     assert len([ln for ln in ax.lines if ln.get_linestyle() == "--"]) == 40  # one line per column
     leg = ax.get_legend().get_window_extent(rend)
     assert not leg.overlaps(ax.get_window_extent(rend))
+
+
+# --- outside review 4 (after the pole refinement) ---------------------------------------------------
+
+
+def test_no_reported_mode_fails_the_mpc_test_heavy_damping():
+    """5 % damped modes, 9 responses, 1 reference, 1 % noise (review: a 6th mode at 174 Hz was
+    reported with MPC 0.23, the MPC test not being repeated after the last LSFD).  Every reported
+    mode passes the documented MPC >= 0.6 and the true modes are found (exact modes of the
+    synthetic system, emacorr.ema.synthetic)."""
+    import warnings
+
+    from emacorr.ema import fit
+    from emacorr.ema.synthetic import add_complex_noise, mck_frf, mck_modes, mck_system
+
+    system = mck_system([100, 160, 230, 310, 420], n_dof=9, damping_ratio=0.05, seed=5)
+    truth = mck_modes(system).band(0.0, 600.0)
+    ref = int(np.argmax(np.abs(np.asarray(truth.shapes)).min(axis=1)))
+    frf = add_complex_noise(mck_frf(system, np.arange(0.0, 600.25, 0.5), [ref], kind="accelerance"), 0.01, seed=2)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        r = fit(frf, band_hz=(50.0, 500.0))
+    assert np.all(r.mpc >= 0.6), (np.round(r.modes.frequency_hz, 2), np.round(r.mpc, 3))
+    inside = truth.frequency_hz[(truth.frequency_hz > 60) & (truth.frequency_hz < 480)]
+    assert len(r.modes) == len(inside), np.round(r.modes.frequency_hz, 2)
+    np.testing.assert_allclose(np.sort(r.modes.frequency_hz), np.sort(inside), rtol=2e-3)
+
+
+def test_a_band_whose_neighbour_the_model_lacks_is_said_and_not_refined(plate_uff, capsys):
+    """200-320 Hz on the plate: the 348 Hz mode in the guard zone is rejected, the model reproduces the
+    band poorly.  The fit says so (reconstruction warning), skips the refinement (which would bend
+    the 264 Hz pole towards the missing mode: 0.36 % in the review) and 264 Hz agrees with the wide
+    band within 0.1 %."""
+    wide, _ = _fit_json(capsys, [str(plate_uff), "--band", "80", "500"])
+    d, _ = _fit_json(capsys, [str(plate_uff), "--band", "200", "320"])
+    f_w = min((m["frequency_hz"] for m in wide["modes"]), key=lambda x: abs(x - 264))
+    f_n = min((m["frequency_hz"] for m in d["modes"]), key=lambda x: abs(x - 264))
+    assert abs(f_n - f_w) <= 1e-3 * f_w, (f_n, f_w)
+    if d["reconstruction_error"] > 0.3:
+        assert any("reconstruction error" in w for w in d["warnings"]), d["warnings"]
+    if d["refinement"]["misfit_before"] > 0.15:
+        assert d["refinement"]["accepted"] is False and "skipped" in d["refinement"]["note"]
+
+
+def test_order_advice_stays_within_the_lines(plate_uff, capsys):
+    """--max-order 300 on 80-500 Hz (376 lines in the fitted band): the advice may not name an order
+    the lines cannot carry (review: 'try --max-order 480'), and names the option once."""
+    d, _ = _fit_json(capsys, [str(plate_uff), "--band", "80", "500", "--max-order", "300"])
+    for w in d["warnings"]:
+        if "top model order" in w:
+            assert w.count("--max-order") <= 1, w
+            if "try --max-order" in w:
+                n = int(w.split("try --max-order ")[1].split()[0])
+                assert n < 376, w
+
+
+def test_plain_text_frf_can_be_fitted_and_unresolved_damping_is_said(capsys):
+    """fit takes --df-hz and --kind for a one-complex-per-line file (review: it could not); the
+    pyuff showcase FRF has modes with 0.01-0.06 % damping at 1 Hz lines, whose half-power bandwidth
+    (0.1-0.6 Hz) the lines cannot resolve: one warning says so."""
+    text = ROOT / "tests" / "data" / "pyuff" / "meas_point_1.txt"
+    d, _ = _fit_json(capsys, [str(text), "--band", "10", "900", "--df-hz", "1", "--kind", "accelerance"])
+    assert d["modes"]
+    assert any("narrower than the line spacing 1 Hz" in w for w in d["warnings"]), d["warnings"]
