@@ -299,6 +299,8 @@ def _no_mode_note(rejected, lo: float, hi: float, n_max: int = 4) -> str:
             f"Widen the band (away from the data edge) or set --max-order / --modes")
 
 
+#: fewest lines a band must hold to be fitted (the lowest orders need a few lines per unknown)
+MIN_LINES = 8
 #: refinement only where the modal model fits the fitted band to at least this weighted misfit
 #: (||W(H - H_model)||^2 / ||W H||^2; the plate's bands 0.02-0.08, a band whose neighbour mode the
 #: model lacks 0.42)
@@ -381,6 +383,11 @@ def fit(
         raise ParameterError(f"fit band {lo:g}..{hi:g} Hz lies outside the data of {frf.name or 'the FRF set'} "
                              f"({f_all[0]:g}..{f_all[-1]:g} Hz)")
     lo, hi = max(lo, float(f_all[0])), min(hi, float(f_all[-1]))  # the band the data hold (messages quote it)
+    n_in = int(np.count_nonzero((f_all >= lo) & (f_all <= hi)))
+    if n_in < MIN_LINES:
+        raise ParameterError(f"fit band {band_hz[0]:g}..{band_hz[1]:g} Hz: {frf.name or 'the FRF set'} holds {n_in} "
+                             f"line(s) there ({f_all[0]:g}..{f_all[-1]:g} Hz in all, {len(f_all)} lines); a fit "
+                             f"needs at least {MIN_LINES}")
     flo, fhi = _fit_band(frf, lo, hi, float(guard)) if modes_hz is None else (lo, hi)
     if max_order is None:
         plan = plan_orders(frf.band(flo, fhi), min_order=int(min_order), step=int(order_step))

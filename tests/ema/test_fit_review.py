@@ -185,3 +185,17 @@ def test_plain_text_frf_can_be_fitted_and_unresolved_damping_is_said(capsys):
     d, _ = _fit_json(capsys, [str(text), "--band", "10", "900", "--df-hz", "1", "--kind", "accelerance"])
     assert d["modes"]
     assert any("narrower than the line spacing 1 Hz" in w for w in d["warnings"]), d["warnings"]
+
+
+def test_a_band_with_too_few_lines_is_refused_naming_the_count():
+    """Review: a one-line file gave '--band: expected f_hi_hz > f_lo_hz, found 302..302' and three
+    lines 'over 0 model orders'; a band of fewer than 8 lines is refused with the count."""
+    from emacorr import Dofs, FRFSet
+    from emacorr.ema import fit
+    from emacorr.errors import ParameterError
+
+    f = np.array([302.0, 304.0, 306.0])
+    frf = FRFSet(f, np.ones((1, 1, 3), complex), Dofs.from_labels(["1:+Z"]), Dofs.from_labels(["1:+Z"]),
+                 kind="accelerance", name="three.csv")
+    with pytest.raises(ParameterError, match=r"three\.csv holds 3 line\(s\) there .* at least 8"):
+        fit(frf, band_hz=(0.0, 1000.0))
