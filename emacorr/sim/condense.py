@@ -23,7 +23,9 @@ along the generalised-force rows ``Map_m = [h, p, g_driver, g_driven]``).  Elimi
   contact law becomes an implicit (piecewise-linear, exactly solved) equation for D at each stage
   (:mod:`emacorr.sim.integrate`);
 * sensor and orbit displacements gain ``S_s K'_ss^-1 Map_s^T G4`` (the sensor ACCELERATION of that
-  part is its second time derivative over the periodic record, taken spectrally).
+  part is its second time derivative over the periodic record, taken spectrally);
+* a further static load ``f`` on the physical model (the run-up's inertia load, constant along
+  a linear ramp) adds ``h_s K'_ss^-1 T_s^T f`` to the compressions (``ResidualMaps.load_delta``).
 
 Nothing of this approximates the static equilibrium: a static load gives exactly the static
 solution of the full model.
@@ -107,7 +109,9 @@ def condense(msys: LinearSystem, static: np.ndarray, n_rotor_static: int) -> Lin
     O_s = np.concatenate([m.orbit_rows[:, s] for m in meshes]) if n_m else np.zeros((0, len(s)))
     forcing = {"delta": np.stack([H_s @ y for y in YP]), "sensor": np.stack([msys.sensor_rows[:, s] @ y for y in YP]),
                "orbit": np.stack([O_s @ y for y in YP])}
-    res = ResidualMaps(delta, sensor, orbit, delta_c, km, len(s), n_rotor_static, forcing)
+    # any other static physical load f (the run-up's inertia load): its static coordinates' compression
+    load_delta = H_s @ solve(msys.T[:, s].T) if msys.T is not None else None   # (n_m, n_physical)
+    res = ResidualMaps(delta, sensor, orbit, delta_c, km, len(s), n_rotor_static, forcing, load_delta)
     T = msys.T[:, d] - msys.T[:, s] @ X if msys.T is not None else None
     return replace(msys, M=msys.M[np.ix_(d, d)], K=Keff, C=msys.C[np.ix_(d, d)], G=msys.G[np.ix_(d, d)],
                    f_static=cond(f), P_imb_c=cond(msys.P_imb_c), P_imb_s=cond(msys.P_imb_s),

@@ -31,6 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ParameterError, SolverError
+from .mesh_tables import _mesh_table, _tab_forces, residual_law, residual_mesh_forces, residual_tables
 from .system import LinearSystem
 
 __all__ = ["Integrator", "StepPlan", "plan_steps", "rk4_stability_factor", "speed_eigenvalues", "system_eigenvalues"]
@@ -274,16 +275,12 @@ class Integrator:
         if self.res is not None:
             R = self.res
             self.Big[-1, n:n + nm] += R.delta_c
-            self.dc = np.asarray(R.delta_c, float)
-            self.km = np.asarray(R.k_mean, float)
-            self.gam = np.array([R.delta[j, j, 0] for j in range(nm)])
-            self.a0 = 1.0 - self.gam * self.km
-            self.r_cross = np.asarray(R.delta, float)
+            self.rlaw = residual_law(R, sys.meshes)
             self.r_sens_T = np.ascontiguousarray(R.sensor.reshape(R.sensor.shape[0], 4 * nm).T)  # (4 nm, n_s)
             self.r_orb_T = np.ascontiguousarray(R.orbit.reshape(4 * nm, 4 * nm).T)
             self.G4s = np.zeros((B, nm, 4))   # stiffened generalised mesh forces of the last stage
             self.D = np.zeros((B, nm))        # compression incl. the residual part
-            self.mesh_tabs = [_with_residual(tab, R.delta[j, j], self.a0[j]) for j, tab in enumerate(self.mesh_tabs)]
+            self.mesh_tabs = residual_tables(self.mesh_tabs, R, self.rlaw)
             self.rP_sens = self.rP_orb = None
             if na and R.forcing is not None:
                 # the 1x loads' static response: compression through Big, sensors/orbits per step
@@ -331,29 +328,11 @@ class Integrator:
         return a
 
     def _acc_res(self, Z: np.ndarray, a: np.ndarray, hidx: int) -> np.ndarray:
-        """Mesh forces with residual flexibility: per mesh the implicit contact law
-        ``D = L + rho(G4(D))`` solved exactly for its own static compliance, the other meshes'
-        contributions from their latest forces (one Gauss-Seidel pass per stage)."""
+        """Mesh forces with residual flexibility (:func:`~emacorr.sim.mesh_tables.residual_mesh_forces`)."""
         n, nm = self.n, self.nm
-        split = self.split
-        for j, tab in enumerate(self.mesh_tabs):
-            L = Z[:, n + j]
-            cd1 = tab.c * self.s_ddot[hidx][:, j] if split else 0.0
-            Lx = L
-            if nm > 1:
-                Lx = L + sum(self.G4s[:, m] @ self.r_cross[j, m] for m in range(nm) if m != j)
-            km, d0 = self.km[j], self.delta0[j]
-            W, D, G4 = _tab_forces_res(tab, hidx, Lx, Z[:, n + nm + j], self.gam[j], km, d0, cd1)
-            g4s = self.G4s[:, j]
-            g4s[...] = G4
-            g4s[:, 0] = km * (D - d0) + cd1 - W
-            self.D[:, j] = D
-            self.W[:, j] = W
-            G4[:, 0] = km * (D - L + self.dc[j]) - W
-            if split:
-                G4[:, 0] += self.s_force[hidx][:, j]
-            a += G4 @ tab.Map
-        return a
+        sd, sf = (self.s_ddot[hidx], self.s_force[hidx]) if self.split else (None, None)
+        return residual_mesh_forces(self.rlaw, self.mesh_tabs, hidx, Z[:, n:n + nm], Z[:, n + nm:], a, self.G4s, self.D,
+                                    self.W, sd, sf)
 
     def run(self, n_steps: int, *, record: bool = True):
         """Advance ``n_steps`` steps; records (taken at the start of each step):
@@ -451,22 +430,6 @@ class Integrator:
         return self.step_index * self.dt
 
 
-@dataclass(frozen=True, eq=False)
-class _MeshTab:
-    linear: bool
-    h: np.ndarray
-    c: float
-    k: object = None       # scalar (linear) or (P, n_pairs)
-    e: np.ndarray | None = None
-    Mf: np.ndarray | None = None    # (P, n_pairs, 4)
-    kpos: np.ndarray | None = None  # (P, n_pairs) bool
-    Map: np.ndarray | None = None   # (4, n): generalised-force rows for [-W, F_f, M_d, M_n]
-    cres: object = None             # residual flexibility (_with_residual): series compliance per pair
-    ck2: np.ndarray | None = None   # (P, n_pairs, 2): c k e, c k
-    phi: np.ndarray | None = None
-    a0: float = 1.0
-
-
 def harmonic_solution_rows(msys: LinearSystem, rpm: float):
     """1x harmonic solution of the PHYSICAL system behind a modal one, reduced to what the split
     needs: per shaft ``(ratio, w, h.U per mesh, sensor rows @ U, orbit rows @ U)``."""
@@ -480,82 +443,3 @@ def harmonic_solution_rows(msys: LinearSystem, rpm: float):
         oU = np.concatenate([m.orbit_rows @ U for m in ps.meshes]) if ps.meshes else np.zeros(0, complex)
         out.append((r, w, dU, sU, oU))
     return out
-
-
-def _tab_forces(tab: _MeshTab, hidx: int, d: np.ndarray, dd: np.ndarray):
-    """Contact law at tabulated mesh position ``hidx`` for compressions ``d`` (B,), rates ``dd``.
-
-    Returns ``(W, G4)``: the normal force (B,) and, for a tooth mesh, (B, 4) = ``[-W, F_f, M_d, M_n]``
-    with the friction force and moments in gear.py's sign convention (None for a linear mesh).
-    """
-    if tab.linear:
-        return tab.k * d + tab.c * dd, None
-    gap = d[:, None] - tab.e[hidx]
-    F = np.maximum(gap, 0.0)
-    F *= tab.k[hidx]
-    G4 = F @ tab.Mf[hidx]                  # (B, 4): -sum F, F_f, M_d, M_n
-    if tab.c:
-        # damping only while a pair touches (sum F > 0)
-        G4[:, 0] -= (G4[:, 0] < 0.0) * (tab.c * dd)
-    return -G4[:, 0], G4
-
-
-def _with_residual(tab: _MeshTab, gvec: np.ndarray, a0: float) -> _MeshTab:
-    """Per half step and pair: the series compliance ``c_i = -Mf_i . gvec`` of the static coordinates
-    and ``phi_i = a0 e_i + sum_j c_j k_j max(e_i - e_j, 0)`` (the contact breakpoints)."""
-    from dataclasses import replace
-
-    if tab.linear:
-        return replace(tab, cres=float(gvec[0]))
-    cres = -(tab.Mf @ gvec)                                  # (P, n_pairs)
-    ck = cres * tab.k
-    gap = np.maximum(tab.e[:, :, None] - tab.e[:, None, :], 0.0)   # e_i - e_j
-    phi = a0 * tab.e + np.einsum("pij,pj->pi", gap, ck)
-    phi = np.where(tab.k > 0, phi, np.inf)                   # pairs out of the path never touch
-    ck2 = np.ascontiguousarray(np.stack([ck * tab.e, np.where(tab.k > 0, ck, 0.0)], axis=2))   # (P, n_pairs, 2)
-    return replace(tab, cres=cres, ck2=ck2, phi=np.ascontiguousarray(phi), a0=float(a0))
-
-
-def _tab_forces_res(tab: _MeshTab, hidx: int, L: np.ndarray, Ld: np.ndarray, gam: float, km: float, d0: float, cd1):
-    """Contact law with the residual compliance in series (condense.py): returns ``(W, D, G4)``,
-    ``G4 = [-sum F, F_f, M_d, M_n]`` (B, 4).  ``L`` the compression without the residual part,
-    ``Ld`` its rate (mesh damping), ``cd1`` the 1x damping-force term of the harmonic split.
-
-    ``phi(D) = a0 D + sum_i c_i k_i max(D - e_i, 0)`` is increasing, so pair i touches exactly when
-    ``phi(e_i) < b``; then ``D = (b + sum_A c_i k_i e_i) / (a0 + sum_A c_i k_i)``."""
-    Fd = tab.c * Ld
-    base = L + gam * (cd1 - km * d0)
-    b = base - gam * Fd
-    if tab.linear:
-        W = tab.k * b + Fd
-        G4 = np.zeros((len(L), 4))
-        G4[:, 0] = -tab.k * b
-        return W, b, G4
-    A = (tab.phi[hidx] < b[:, None]).astype(float)           # pairs in contact (B, n_pairs)
-    nd = A @ tab.ck2[hidx]                                    # (B, 2): sum c k e, sum c k
-    contact = nd[:, 1] > 0
-    D = np.where(contact, (b + nd[:, 0]) / (tab.a0 + nd[:, 1]), base / tab.a0)
-    F = D[:, None] - tab.e[hidx]
-    np.maximum(F, 0.0, out=F)
-    F *= tab.k[hidx]
-    G4 = F @ tab.Mf[hidx]
-    W = Fd * contact
-    W -= G4[:, 0]
-    return W, D, G4
-
-
-def _mesh_table(m, s: np.ndarray) -> _MeshTab:
-    from .meshlink import LinearMesh
-
-    law = m.law
-    if isinstance(law, LinearMesh):
-        return _MeshTab(True, np.asarray(m.h), float(law.damping_n_s_per_m), float(law.stiffness_n_per_m),
-                        Map=np.stack([m.h, m.p_friction, m.g_driver, m.g_driven]))
-    st = law.table.evaluate(s)
-    mu = float(law.table.spec.friction_coefficient)
-    k = np.ascontiguousarray(st.k_n_per_m)
-    e = np.ascontiguousarray(st.e_m)
-    sg = st.friction_sign
-    Mf = np.stack([-np.ones_like(k), mu * sg, mu * sg * st.arm_driver_m, -mu * sg * st.arm_driven_m], axis=2)
-    Map = np.stack([m.h, m.p_friction, m.g_driver, m.g_driven])
-    return _MeshTab(False, np.asarray(m.h), float(law.damping_n_s_per_m), k, e, np.ascontiguousarray(Mf), k > 0, Map)

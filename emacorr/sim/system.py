@@ -87,3 +87,5 @@ class ResidualMaps:
     n_rotor_static: int
     forcing: dict | None = None  # {"delta"|"sensor"|"orbit": (4, n_out, n_shafts)} static response to the
                                  # 1x loads P_bow_c, P_bow_s, P_imb_c, P_imb_s (rows of each family)
+    load_delta: np.ndarray | None = None  # (n_m, n_physical): compression of the static coordinates per unit
+                                          # static PHYSICAL load f (h_s K'_ss^-1 T_s^T f; the run-up's inertia load)

@@ -38,3 +38,23 @@ def two_shaft(*, mesh="linear", casing_freqs=(700.0, 1900.0, 2600.0), n_nodes=7,
     imb = (Imbalance("driver", mid, imbalance, 30.0),) if imbalance else ()
     bows = (Bow("driver", mid, bow, 0.0),) if bow else ()
     return GearboxConfig((s1, s2), brs, (ms,), Drive("driver", 0, "driven", n_nodes - 1), cas, imb, bows)
+
+
+def idler_train(*, n_nodes=5, friction=0.05, casing_freqs=(700.0, 1900.0)):
+    """Three shafts in a row, driver -> idler -> driven, two 28/28 tooth meshes (two meshes for the
+    multi-mesh paths: the residual flexibility's cross terms), imbalance and bow on the driver."""
+    from emacorr.sim.gear import GearPairSpec
+
+    z = np.linspace(-0.15, 0.15, n_nodes)
+    mid = n_nodes // 2
+    names = ("driver", "idler", "driven")
+    shafts = tuple(Shaft(nm, z, 0.03, centre_xy_m=(CD * (i - 1), 0.0),
+                         disks=(Disk.solid(mid, 0.04445, 0.00635, inner_radius_m=0.015, name=f"g{i}"),))
+                   for i, nm in enumerate(names))
+    kb = np.diag((2e8, 1.5e8, 5e7))
+    brs = tuple(Bearing(f"{s}_{e}", s, n, f"{s}_{e}", kb) for s in names for e, n in (("front", 1), ("rear", n_nodes - 2)))
+    cas = synthetic_casing(casing_freqs, [b.bore for b in brs], 3, seed=3) if casing_freqs else None
+    meshes = tuple(MeshSpec(f"m{i + 1}", a, mid, b, mid, gear=GearPairSpec(friction_coefficient=friction))
+                   for i, (a, b) in enumerate((("driver", "idler"), ("idler", "driven"))))
+    return GearboxConfig(shafts, brs, meshes, Drive("driver", 0, "driven", n_nodes - 1), cas,
+                         (Imbalance("driver", mid, 2e-5, 30.0),), (Bow("driver", mid, 0.05e-3, 0.0),))
