@@ -12,8 +12,10 @@ Modules (one job each):
 * ``system`` -- the LinearSystem type; ``model`` -- configuration types, physical assembly, modal
   reduction with a static split (Eqs. 16-19); ``condense`` -- static condensation (residual flexibility);
 * ``harmonic`` -- static and 1x frequency-domain solutions (the linear-limit oracle and the start state);
-* ``integrate`` -- step choice and the batched RK4 over many speeds;
-* ``simulate`` -- run-in until periodic, records, derived outputs;  ``runup`` -- speed ramps;
+* ``integrate`` -- step choice and the batched RK4 over many speeds; ``mesh_tables`` -- the contact
+  law on tabulated mesh states (with residual flexibility), shared by both integrators;
+* ``simulate`` -- run-in until periodic, records, derived outputs;  ``runup`` -- speed ramps (run-ups
+  and run-downs, several in one batched loop: ``run_ups``);
 * ``spectra`` -- amplitude spectra on integer revolutions;  ``sweep`` -- parallel speed sweeps;
 * ``config`` -- simulator TOML files (default: the NASA rig in the FE housing);
 * ``peaks`` -- converged resonance peaks; ``orders`` -- mesh-order lines for a casing mode set
@@ -21,15 +23,17 @@ Modules (one job each):
 
 Quick start::
 
-    from emacorr.sim import load_rig, build_rig, assemble, reduce, sweep
+    from emacorr.sim import load_rig, build_rig, assemble, reduce, sweep, run_ups
     spec = load_rig()                          # emacorr/data/rig_nasa.toml
     msys = reduce(assemble(build_rig(spec)), spec.rotor_mode_cutoff_hz)
     res = sweep(msys, spec.speeds_rpm, spec.run, workers=2)
     res.mesh_amplitude(1)                      # (n_speeds, n_sensors) 0-pk m/s^2 at the mesh frequency
+    up, down = run_ups(msys, [(1000, 3000, 1.0), (3000, 1000, 1.0)])   # RunUpResult per ramp, one loop
 """
 
 from .config import build_rig, load_rig, parse_speeds
 from .model import Bow, Drive, GearboxConfig, Imbalance, MeshSpec, assemble, reduce
+from .runup import Ramp, RunUpResult, run_up, run_ups
 from .simulate import RunOptions, SimulationResult, run_batch
 from .sweep import SweepResult, sweep
 
@@ -39,7 +43,9 @@ __all__ = [
     "GearboxConfig",
     "Imbalance",
     "MeshSpec",
+    "Ramp",
     "RunOptions",
+    "RunUpResult",
     "SimulationResult",
     "SweepResult",
     "assemble",
@@ -48,5 +54,7 @@ __all__ = [
     "parse_speeds",
     "reduce",
     "run_batch",
+    "run_up",
+    "run_ups",
     "sweep",
 ]

@@ -181,7 +181,7 @@ def _run_ups(msys, rs, nmin, safety, dts, every):
 
 class _RampBatch:
     """Batched RK4 over linear ramps, one row per ramp: ONE matrix product per stage,
-    ``[q, v, Omega v, alpha q, loads, 1, alpha] @ Big`` (accelerations and mesh compressions),
+    ``[q, v, Omega v + alpha q, loads, 1, alpha] @ Big`` (accelerations and mesh compressions),
     then the contact law at each row's own mesh positions.  Not a value type."""
 
     def __init__(self, msys: LinearSystem, w0, alpha, dt):
@@ -195,13 +195,12 @@ class _RampBatch:
         r = np.asarray(msys.harmonic_ratio, float)[act]
         self.r = r[None, :]
         self.rinv = np.divide(1.0, r, out=np.zeros_like(r), where=r != 0)[None, :]  # no tangential part at r = 0
-        o = self.o = 4 * n
+        o = self.o = 3 * n
         w = o + 4 * na + 2
         Big = np.zeros((w, n + 2 * nm))     # accelerations, compressions, their rates
         Big[:n, :n] = -msys.K.T
         Big[n:2 * n, :n] = -msys.C.T
-        Big[2 * n:3 * n, :n] = -msys.G.T     # Omega G v
-        Big[3 * n:4 * n, :n] = -msys.G.T     # alpha G q
+        Big[2 * n:3 * n, :n] = -msys.G.T     # G (Omega v + alpha q)
         for f, P in enumerate(fams):
             Big[o + f * na:o + (f + 1) * na, :n] = P[act]
         f_in = _physical_inertia_load(msys)
@@ -265,8 +264,9 @@ class _RampBatch:
         n, nm, na, o = self.n, self.nm, self.na, self.o
         om = self.w0 + self.alpha * t
         phi = self.w0 * t + 0.5 * self.alpha * t * t
-        np.multiply(om[:, None], Y[:, n:2 * n], out=Y[:, 2 * n:3 * n])
-        np.multiply(self.alpha_col, Y[:, :n], out=Y[:, 3 * n:4 * n])
+        gy = Y[:, 2 * n:3 * n]
+        np.multiply(om[:, None], Y[:, n:2 * n], out=gy)
+        gy += self.alpha_col * Y[:, :n]
         if na:
             ang = phi[:, None] * self.r
             c, s = np.cos(ang), np.sin(ang)
