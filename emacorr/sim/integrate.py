@@ -281,7 +281,7 @@ class Integrator:
             self.G4s = np.zeros((B, nm, 4))   # stiffened generalised mesh forces of the last stage
             self.D = np.zeros((B, nm))        # compression incl. the residual part
             self.mesh_tabs = residual_tables(self.mesh_tabs, R, self.rlaw)
-            self.rP_sens = self.rP_orb = None
+            self.rP_sens = self.rP_orb = self.Ls_tab = None
             if na and R.forcing is not None:
                 # the 1x loads' static response: compression through Big, sensors/orbits per step
                 Fd, Fs, Fo = (R.forcing[k][:, :, act] for k in ("delta", "sensor", "orbit"))  # (4, out, na)
@@ -289,6 +289,8 @@ class Integrator:
                     self.Big[o + fam * na:o + (fam + 1) * na, n:n + nm] += Fd[fam].T
                 self.rP_sens = np.ascontiguousarray(np.concatenate([Fs[f].T for f in range(4)], axis=0))  # (4na, n_s)
                 self.rP_orb = np.ascontiguousarray(np.concatenate([Fo[f].T for f in range(4)], axis=0))
+                # ... and that compression per half step, passed on to the dynamic coordinates (Ls)
+                self.Ls_tab = self.trig_rows @ np.concatenate([Fd[f].T for f in range(4)], axis=0)  # (P, B, nm)
         self.q = np.zeros((B, n))
         self.v = np.zeros((B, n))
         self.step_index = 0
@@ -331,8 +333,9 @@ class Integrator:
         """Mesh forces with residual flexibility (:func:`~emacorr.sim.mesh_tables.residual_mesh_forces`)."""
         n, nm = self.n, self.nm
         sd, sf = (self.s_ddot[hidx], self.s_force[hidx]) if self.split else (None, None)
+        Ls = self.Ls_tab[hidx] if self.Ls_tab is not None else None
         return residual_mesh_forces(self.rlaw, self.mesh_tabs, hidx, Z[:, n:n + nm], Z[:, n + nm:], a, self.G4s, self.D,
-                                    self.W, sd, sf)
+                                    self.W, sd, sf, Ls)
 
     def run(self, n_steps: int, *, record: bool = True):
         """Advance ``n_steps`` steps; records (taken at the start of each step):

@@ -168,15 +168,12 @@ def residual_mesh_forces(law: ResidualLaw, tabs, hidx, L: np.ndarray, Ld: np.nda
     ``L``, ``Ld`` (B, n_m): compressions without the residual part and their rates; ``cd1``
     (B, n_m) the 1x compression rates of the harmonic split and ``sforce`` its remainder forcing
     (None without the split).  ``Ls`` (B, n_m): the part of ``L`` that is the static coordinates'
-    response to an external load (the run-up's inertia load); the mean mesh stiffness the static
-    coordinates were condensed with passes it on to the dynamic coordinates (the first generalised
-    force is ``k_m (D - delta_0 - h' q) - W``, condense.py).  Adds the generalised mesh forces to
-    ``a`` (B, n) and writes the stiffened generalised forces ``G4s`` (B, n_m, 4), the compressions
-    ``D`` and normal forces ``W`` (B, n_m) in place.  Returns ``a``.
-
-    The constant-speed integrator passes no ``Ls`` although its ``L`` holds the static response to
-    the 1x loads (``ResidualMaps.forcing``): that part does not reach its dynamic coordinates
-    (docs/sim.md, limits)."""
+    response to external loads (the 1x loads, ``ResidualMaps.forcing``; the run-up's inertia load,
+    ``ResidualMaps.load_delta``); the mean mesh stiffness the static coordinates were condensed with
+    passes it on to the dynamic coordinates (the first generalised force is
+    ``k_m (D - delta_0 - h' q) - W``, condense.py).  Adds the generalised mesh forces to ``a`` (B, n)
+    and writes the stiffened generalised forces ``G4s`` (B, n_m, 4), the compressions ``D`` and
+    normal forces ``W`` (B, n_m) in place.  Returns ``a``."""
     nm = len(tabs)
     for j, tab in enumerate(tabs):
         Lj = L[:, j]

@@ -213,7 +213,7 @@ class _RampBatch:
             Big[n:2 * n, n + nm:n + 2 * nm] = H
             Big[-2, n:n + nm] = [m.delta0 for m in meshes]
         self.res = msys.residual if nm else None
-        self.rP_sens = None
+        self.rP_sens = self.rFd = None
         if self.res is not None:
             R = self.res
             Big[-2, n:n + nm] += R.delta_c
@@ -228,6 +228,7 @@ class _RampBatch:
                 for f in range(4):
                     Big[o + f * na:o + (f + 1) * na, n:n + nm] += Fd[f].T
                 self.rP_sens = np.ascontiguousarray(np.concatenate([Fs[f].T for f in range(4)], axis=0))  # (4na, n_s)
+                self.rFd = np.ascontiguousarray(np.concatenate([Fd[f].T for f in range(4)], axis=0))      # (4na, n_m)
         self.Big = np.ascontiguousarray(Big)
         self.w = w
         self.ST = np.ascontiguousarray(msys.sensor_rows.T)
@@ -288,7 +289,8 @@ class _RampBatch:
                     tab = _at_positions(tabs[j], m.law, _mesh_position(self.orders[j] * phi / (2 * np.pi)))
                     tabs[j] = _with_residual(tab, self.gvec[j], self.rlaw.a0[j]) if self.res is not None else tab
         if self.res is not None:
-            residual_mesh_forces(self.rlaw, tabs, _ALL, L, Ld, a, self.G4s, self.D, self.W, Ls=self.Ls)
+            Ls = self.Ls if self.rFd is None else self.Ls + Y[:, o:o + 4 * na] @ self.rFd
+            residual_mesh_forces(self.rlaw, tabs, _ALL, L, Ld, a, self.G4s, self.D, self.W, Ls=Ls)
             return a, self.D
         for j, tab in enumerate(tabs):
             Wj, G4 = _tab_forces(tab, _ALL, L[:, j], Ld[:, j])

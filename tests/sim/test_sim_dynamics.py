@@ -223,3 +223,28 @@ def test_rotor_residual_flexibility_brings_the_truncated_1x_response_to_the_full
         errs[rr] = (np.abs(o - orb).max() / np.abs(orb).max(), np.abs(r.sensor_acc_m_s2[0] - acc).max() / np.abs(acc).max())
     assert errs[True][0] < 0.01 and errs[True][1] < 0.10, errs
     assert errs[False][1] > 10 * errs[True][1], errs
+
+
+def test_residual_static_response_to_the_1x_loads_reaches_the_dynamic_coordinates():
+    """Oracle: the all-mode model (no truncation, no static coordinates; safety 0.3), tooth mesh with
+    friction, imbalance and 0.05 mm bow, 2400 rpm, harmonic split off (as in a run-up, which has no
+    split).  The static coordinates' response to the 1x loads (ResidualMaps.forcing) is in the mesh
+    compression and must also reach the dynamic coordinates through the mean mesh stiffness they were
+    condensed with (residual_mesh_forces' Ls): driver-gear 1x orbit within 0.1 % (measured 0.02 %),
+    1st mesh harmonic within 1 % (0.4 %), DTE within 25 % (18 %).  Before that term was passed (issue
+    #13 item 6): orbit 0.8 %, mesh harmonic 2.5 %, DTE 7x.  (With the split on, the default, the 1x
+    loads do not enter the integration and nothing changed.)"""
+    from emacorr.sim.spectra import order_amplitude
+
+    ps = assemble(two_shaft(mesh="tooth", n_nodes=5, friction=0.05))
+    rpm = 2400.0
+    full = run_batch(reduce(ps, None), [rpm], RunOptions(record_revolutions=1, harmonic_split=False,
+                                                         stability_safety=0.3, max_runin_revolutions=10))
+    ms = reduce(ps, 8000.0)
+    assert ms.residual is not None and ms.residual.forcing is not None
+    res = run_batch(ms, [rpm], RunOptions(record_revolutions=1, harmonic_split=False, max_runin_revolutions=10))
+    o_full = order_amplitude(full.orbits_m[:, 0], 1, 1)[0, :2]
+    o_res = order_amplitude(res.orbits_m[:, 0], 1, 1)[0, :2]
+    np.testing.assert_allclose(o_res, o_full, rtol=1e-3)
+    np.testing.assert_allclose(res.mesh_amplitude(1)[0], full.mesh_amplitude(1)[0], rtol=0.01)
+    assert res.dte_peak_to_peak_m()[0, 0] == pytest.approx(full.dte_peak_to_peak_m()[0, 0], rel=0.25)

@@ -159,7 +159,7 @@ def test_run_up_with_residual_at_zero_acceleration_equals_constant_speed_path(ri
     the modes above it condensed; tooth meshes with friction, imbalance, bow; one mesh, and two meshes
     in a row for the residual's cross terms): with rpm_start = rpm_end the ramp terms vanish and the
     compressions (with their residual part) and the mesh forces must agree to round-off (measured
-    6e-12 and 8e-12 of their range).  The idler train's start transient compresses the meshes past
+    1.4e-11 and 1.0e-11 of their range).  The idler train's start transient compresses the meshes past
     their 25 um tip relief, where the tooth-pair table is not continuous at the cycle start: the
     ramp's positions there must fall on the same side as the constant-speed integrator's."""
     cfg = two_shaft(mesh="tooth", n_nodes=5, friction=0.05) if rig == "two_shaft" else idler_train()
@@ -184,10 +184,10 @@ def test_slow_ramps_with_residual_follow_the_constant_speed_sweep():
     a ramp) at the mean speed of the analysis window.  A run-up and a run-down of 20 rpm in 70 ms
     around 1805 rpm (alpha = 30 rad/s^2) on the residual model with a synthetic casing, integrated in
     one batch, the last revolution order-tracked: the 1st mesh harmonic (order 28) at every sensor
-    within 1 % (measured <= 0.2 %), the 2nd (order 56; its sensor acceleration is mostly the static
+    within 1 % (measured <= 0.5 %), the 2nd (order 56; its sensor acceleration is mostly the static
     coordinates' part, differentiated by finite differences in the ramp and spectrally in the sweep)
-    within 2 % (measured <= 0.7 %) where it is not at an anti-resonance (sensor 'y': 1.7 -> 0.2 m/s^2
-    between 1800 and 1815 rpm, 1.5-2 % off)."""
+    within 2 % (measured <= 0.4 %) where it is not at an anti-resonance (sensor 'y': 1.7 -> 0.2 m/s^2
+    between 1800 and 1815 rpm, up to 3 % off)."""
     ms = reduce(assemble(two_shaft(mesh="tooth", n_nodes=5, friction=0.05)), 8000.0)
     ups = run_ups(ms, [(1795.0, 1815.0, 0.07), (1815.0, 1795.0, 0.07)])
     opts = RunOptions(record_revolutions=2, max_runin_revolutions=20, periodic_tolerance=1e-4, harmonic_split=False)
