@@ -35,7 +35,7 @@ import scipy.linalg as sla
 from ..errors import EmacorrWarning, ParameterError
 from ..frf import FRF_KINDS, FRFSet
 from ..modes import ModeSet
-from .plscf import check_frf_data
+from .plscf import _band_lines, _check_data
 
 __all__ = ["LSFDResult", "driving_points", "lsfd", "synthesize"]
 
@@ -77,34 +77,51 @@ def driving_points(frf: FRFSet) -> list[tuple[int, int]]:
     return [(int(o), i) for i, o in enumerate(idx) if o >= 0 and int(frf.references.node[i]) > 0]
 
 
-def _basis(w: np.ndarray, poles: np.ndarray, k: int, residuals: bool) -> np.ndarray:
-    """Real design matrix (2 n_f, 2 n_m [+ 2]) for real unknowns [Re R, Im R, UR, LR]."""
+def _basis_complex(w: np.ndarray, poles: np.ndarray, k: int, residuals: bool) -> np.ndarray:
+    """Complex design matrix (n_f, 2 n_m [+ 2]) for the real unknowns [Re R, Im R, UR, LR]; the lower
+    residual's column is zero at 0 Hz (where its basis function is undefined)."""
     jw = 1j * w
     g = 1.0 / (jw[:, None] - poles[None, :])
     gc = 1.0 / (jw[:, None] - np.conj(poles)[None, :])
     cols = [g + gc, 1j * (g - gc)]
     if residuals:
-        cols += [np.ones((len(w), 1)), 1.0 / (jw[:, None] ** 2)]
-    A = np.hstack(cols) * (jw**k)[:, None]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            low = np.where(w > 0, 1.0 / np.where(w > 0, jw, 1.0) ** 2, 0.0)
+        cols += [np.ones((len(w), 1)), low[:, None]]
+    return np.hstack(cols) * (jw**k)[:, None]
+
+
+def _basis(w: np.ndarray, poles: np.ndarray, k: int, residuals: bool) -> np.ndarray:
+    """Real design matrix (2 n_f, 2 n_m [+ 2]) for real unknowns [Re R, Im R, UR, LR]."""
+    A = _basis_complex(w, poles, k, residuals)
     return np.vstack([A.real, A.imag])
 
 
 def synthesize(frequency_hz, poles, residues, upper, lower, kind: str) -> np.ndarray:
-    """FRFs (n_o, n_i, n_f) of the modal model with residual terms (see module doc)."""
-    w = 2 * np.pi * np.asarray(frequency_hz, dtype=float)
+    """FRFs (n_o, n_i, n_f) of the modal model with residual terms (see module doc).
+
+    One real matrix product: the real unknowns [Re R, Im R, UR, LR] of every FRF times the complex
+    basis (:func:`_basis_complex`, read as interleaved real and imaginary parts); the lower
+    residual is left out at 0 Hz.
+    """
+    w = 2 * np.pi * np.asarray(frequency_hz, dtype=float).reshape(-1)
     k = FRF_KINDS[kind]
-    jw = 1j * w
-    poles = np.asarray(poles, dtype=complex)
-    g = 1.0 / (jw[None, :] - poles[:, None])  # (n_m, n_f)
-    gc = 1.0 / (jw[None, :] - np.conj(poles)[:, None])
+    poles = np.asarray(poles, dtype=complex).reshape(-1)
     R = np.asarray(residues)
     n_o, n_i, n_m = R.shape
-    R2 = R.reshape(n_o * n_i, n_m)
-    h = (R2 @ g + np.conj(R2) @ gc).reshape(n_o, n_i, len(w))  # two complex matrix products
-    with np.errstate(divide="ignore", invalid="ignore"):
-        low = np.where(w > 0, 1.0 / np.where(w > 0, jw, 1.0) ** 2, 0.0)
-    h = h + np.asarray(upper)[..., None] + np.asarray(lower)[..., None] * low[None, None, :]
-    return h * (jw**k)[None, None, :]
+    n_frf = n_o * n_i
+    R2 = R.reshape(n_frf, n_m)
+    X = np.empty((n_frf, 2 * n_m + 2))
+    X[:, :n_m] = R2.real
+    X[:, n_m : 2 * n_m] = R2.imag
+    X[:, 2 * n_m] = np.asarray(upper, dtype=float).reshape(n_frf)
+    X[:, 2 * n_m + 1] = np.asarray(lower, dtype=float).reshape(n_frf)
+    B = np.ascontiguousarray(_basis_complex(w, poles, k, residuals=True).T).view(float)  # (2 n_m + 2, 2 n_f)
+    from .._blas import blas_threads
+
+    with blas_threads(1):  # a small product: BLAS threads only contend
+        h = X @ B
+    return h.view(complex).reshape(n_o, n_i, len(w))
 
 
 def lsfd(
@@ -141,11 +158,13 @@ def lsfd(
     p = np.where(p.imag < 0, np.conj(p), p)
     lo = float(frf.frequency_hz[0]) if f_lo_hz is None else float(f_lo_hz)
     hi = float(frf.frequency_hz[-1]) if f_hi_hz is None else float(f_hi_hz)
-    band = frf.band(max(lo, np.nextafter(0.0, 1.0)), hi)
-    check_frf_data(band)
-    k = FRF_KINDS[band.kind]
-    w = band.omega_rad_s
-    n_o, n_i, n_f = band.shape
+    lines = _band_lines(frf, max(lo, np.nextafter(0.0, 1.0)), hi)
+    data = np.asarray(frf.data)[..., lines]  # a view of the band (no FRFSet copy)
+    _check_data(data, frf.name or "FRF set", frf)
+    k = FRF_KINDS[frf.kind]
+    f_band = frf.frequency_hz[lines]
+    w = 2 * np.pi * f_band
+    n_o, n_i, n_f = data.shape
     n_m = p.size
     n_unk = 2 * n_m + (2 if residuals else 0)
     if 2 * n_f < n_unk + 1:
@@ -154,10 +173,10 @@ def lsfd(
             f"{' and residuals' if residuals else ''} ({n_unk} real unknowns per FRF)"
         )
     A = _basis(w, p, k, residuals)
-    h = np.asarray(band.data).reshape(n_o * n_i, n_f).T  # (n_f, n_frf)
+    h = data.reshape(n_o * n_i, n_f).T  # (n_f, n_frf)
     B = np.vstack([h.real, h.imag])
-    if coherence_weights and band.coherence is not None:
-        wt = np.sqrt(np.clip(np.mean(band.coherence, axis=(0, 1)), 0.0, 1.0))
+    if coherence_weights and frf.coherence is not None:
+        wt = np.sqrt(np.clip(np.mean(frf.coherence[..., lines], axis=(0, 1)), 0.0, 1.0))
         wt2 = np.concatenate([wt, wt])[:, None]
         A, B = A * wt2, B * wt2
     cscale = np.linalg.norm(A, axis=0)
@@ -184,20 +203,20 @@ def lsfd(
     else:
         upper = np.zeros((n_o, n_i))
         lower = np.zeros((n_o, n_i))
-    psi, part, scaling, dp_label = _shapes_from_residues(Rres, band)
+    psi, part, scaling, dp_label = _shapes_from_residues(Rres, frf)
     wd = p.imag
-    modes = ModeSet.from_poles(p, psi, band.responses, scaling=scaling, participation=part, source=source)
-    phi = _normal_from_complex(psi, wd, dp=None if not dp_label else _dp_index(band, dp_label))
-    normal = ModeSet.from_poles(p, phi, band.responses, scaling=scaling, participation=part, source=source)
+    modes = ModeSet.from_poles(p, psi, frf.responses, scaling=scaling, participation=part, source=source)
+    phi = _normal_from_complex(psi, wd, dp=None if not dp_label else _dp_index(frf, dp_label))
+    normal = ModeSet.from_poles(p, phi, frf.responses, scaling=scaling, participation=part, source=source)
     return LSFDResult(
         modes=modes,
         normal_modes=normal,
         residues=Rres,
         upper=upper,
         lower=lower,
-        kind=band.kind,
-        f_lo_hz=float(band.frequency_hz[0]),
-        f_hi_hz=float(band.frequency_hz[-1]),
+        kind=frf.kind,
+        f_lo_hz=float(f_band[0]),
+        f_hi_hz=float(f_band[-1]),
         driving_point=dp_label,
     )
 

@@ -25,7 +25,7 @@ over outputs).  Two worker threads share the outputs; each hands over an
 order's Gram block as soon as its rows are done, so the per-order solves
 overlap the BLAS work.  With one reference the per-order roots come from
 Aberth iteration seeded by the previous order (companion eigenvalues as
-fallback).
+fallback; :mod:`.roots`).
 
 The highest denominator coefficient is constrained to the identity; the
 remaining ones come from a symmetric solve (never an explicit inverse).  The
@@ -58,6 +58,7 @@ from .._blas import blas_threads
 from .._progress import progress
 from ..errors import DimensionError, EmacorrWarning, ParameterError, SolverError
 from ..frf import FRFSet
+from .roots import scalar_roots as _scalar_roots
 
 __all__ = ["PoleEstimates", "check_frf_data", "plscf"]
 
@@ -110,16 +111,26 @@ class PoleEstimates:
 
 def check_frf_data(frf: FRFSet, *, what: str = "FRF set") -> None:
     """Refuse FRFs that cannot be fitted: NaN/inf, all-zero data, or single rows all zero."""
-    d = frf.data
-    name = frf.name or what
+    _check_data(frf.data, frf.name or what, frf, stacklevel=4)
+
+
+def _check_data(d: np.ndarray, name: str, frf: FRFSet, *, stacklevel: int = 3) -> None:
+    """:func:`check_frf_data` of the (n_o, n_i, n_f) data ``d`` (for example a band of ``frf.data``,
+    a view) with the DOF labels of ``frf``; the warning points ``stacklevel`` frames up."""
     if d.size == 0:
         raise DimensionError(f"{name}: holds no FRF lines")
-    if not np.all(np.isfinite(d)):
+    parts = (d.real, d.imag) if np.iscomplexobj(d) else (d,)
+    # a finite sum means finite values (inf and nan propagate); only an overflowing sum needs the full test
+    with np.errstate(over="ignore", invalid="ignore"):
+        total = sum(float(np.sum(x)) for x in parts)
+    if not np.isfinite(total) and not np.all(np.isfinite(d)):
         raise ParameterError(f"{name}: FRF data contain NaN or inf; expected finite values")
-    nonzero = d != 0  # |d| > 0 for finite d, without the square roots
-    if not np.any(nonzero):
+    # a row is zero when its largest and smallest real and imaginary parts are zero
+    zero_rows = np.ones(d.shape[:-1], bool)
+    for x in parts:
+        zero_rows &= (x.max(axis=-1) == 0) & (x.min(axis=-1) == 0)
+    if np.all(zero_rows):
         raise ParameterError(f"{name}: every FRF is zero in the band; nothing to fit")
-    zero_rows = ~np.any(nonzero, axis=2)
     if np.any(zero_rows):
         o, i = np.nonzero(zero_rows)
         pairs = [f"{frf.responses.labels()[a]}/{frf.references.labels()[b]}" for a, b in zip(o[:5], i[:5])]
@@ -127,8 +138,23 @@ def check_frf_data(frf: FRFSet, *, what: str = "FRF set") -> None:
             f"{name}: {int(zero_rows.sum())} FRF(s) are zero in the band ({', '.join(pairs)}"
             f"{' ...' if zero_rows.sum() > 5 else ''}); they carry no information",
             EmacorrWarning,
-            stacklevel=3,
+            stacklevel=stacklevel,
         )
+
+
+def _band_lines(frf: FRFSet, f_lo_hz: float, f_hi_hz: float) -> slice:
+    """The lines of :meth:`FRFSet.band` (``f_lo_hz <= f <= f_hi_hz``, the same errors) as a slice of the
+    (increasing) axis: the band's data as a view of ``frf.data``, without a new FRFSet."""
+    if not f_hi_hz > f_lo_hz:
+        raise ParameterError(f"band: expected f_hi_hz > f_lo_hz, found {f_lo_hz:g}..{f_hi_hz:g} Hz")
+    f = frf.frequency_hz
+    a, b = int(np.searchsorted(f, f_lo_hz, side="left")), int(np.searchsorted(f, f_hi_hz, side="right"))
+    if b <= a:
+        raise ParameterError(
+            f"band {f_lo_hz:g}..{f_hi_hz:g} Hz: no line of {frf.name or 'the FRF set'} lies in it "
+            f"(data cover {f[0]:g}..{f[-1]:g} Hz)"
+        )
+    return slice(a, b)
 
 
 def _lag_sums(x: np.ndarray, theta: np.ndarray, p: int) -> np.ndarray:
@@ -209,15 +235,16 @@ def plscf(
             f"plscf band {lo:g}..{hi:g} Hz lies outside the data of {frf.name or 'the FRF set'} "
             f"({f_all[0]:g}..{f_all[-1]:g} Hz)"
         )
-    band = frf.band(lo, hi)
-    check_frf_data(band)
+    lines = _band_lines(frf, lo, hi)
+    h = np.asarray(frf.data)[..., lines]  # a view: the band is read, never copied as an FRFSet
+    _check_data(h, frf.name or "FRF set", frf)
     if isinstance(orders, (int, np.integer)):
         orders = range(1, int(orders) + 1)
     ords = np.unique(np.asarray(list(orders), dtype=int))
     if ords.size == 0 or ords.min() < 1:
         raise ParameterError(f"plscf orders: expected positive integers, found {list(ords)}")
     p = int(ords.max())
-    _n_o, n_i, n_f = band.shape
+    _n_o, n_i, n_f = h.shape
     # each output has (p+1) n_i real numerator unknowns and 2 n_f n_i real equations; asking
     # for n_f >= p + 1 keeps every output at least twice overdetermined
     if n_f < p + 1:
@@ -230,8 +257,7 @@ def plscf(
         if weights.shape != (n_f,) or not np.all(np.isfinite(weights)) or np.any(weights < 0):
             raise ParameterError(f"plscf weights: expected {n_f} finite non-negative values, found shape {weights.shape}")
     dt = 1.0 / (2.0 * hi)
-    theta = 2 * np.pi * band.frequency_hz * dt
-    h = np.asarray(band.data)
+    theta = 2 * np.pi * frf.frequency_hz[lines] * dt
     # scale the data to unit RMS: the poles do not change, the normal matrix is better scaled
     scale = np.sqrt(np.mean(np.abs(h) ** 2))
     h = h / scale
@@ -441,8 +467,8 @@ def _per_order(ords, T, G, n_i, dt, w_lo, w_hi) -> dict:
     With one reference the poles are the roots of a scalar polynomial; they are found by Aberth
     iteration started from the previous order's roots (O(n^2) per step instead of the O(n^3)
     companion eigenproblem), falling back to the companion eigenvalues whenever it does not
-    converge.  With several references the block companion eigenproblem gives the poles and the
-    participation vectors.
+    converge (:func:`.roots.scalar_roots`).  With several references the block companion
+    eigenproblem gives the poles and the participation vectors.
     """
     ords = sorted(int(n) for n in ords)
     stream = iter(sorted(G.items())) if isinstance(G, dict) else G
@@ -481,120 +507,6 @@ def _solve_chain(ords, T, stream, n_i, dt, w_lo, w_hi) -> dict:
         order_idx = np.argsort(np.abs(poles), kind="stable")
         out[int(n)] = (poles[order_idx], part[:, order_idx])
     return out
-
-
-def _companion_roots(c: np.ndarray) -> np.ndarray:
-    n = len(c)
-    C = np.zeros((n, n))
-    if n > 1:
-        C[:-1, 1:] = np.eye(n - 1)
-    C[-1, :] = -c
-    return np.linalg.eigvals(C)
-
-
-#: block length of the blocked Horner evaluation in :func:`_newton_ratios`
-_HORNER_BLOCK = 16
-
-
-def _ratio_weights(c_full: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Blocked [coef, derivative coef] weights of p and of its reversal q(w) = w^n p(1/w).
-
-    Each is a (B, n_blocks * 2) complex matrix: column pair j holds the coefficients of powers
-    jB .. jB+B-1 of (value, derivative), zero padded (B = ``_HORNER_BLOCK``).
-    """
-    n = len(c_full) - 1
-    k = np.arange(n + 1)
-    B = _HORNER_BLOCK
-    nb = -(-(n + 1) // B)
-    out = []
-    for coef in (c_full, c_full[::-1]):
-        W = np.zeros((nb * B, 2), dtype=complex)
-        W[: n + 1, 0] = coef
-        W[:n, 1] = k[1:] * coef[1:]
-        out.append(np.ascontiguousarray(W.reshape(nb, B, 2).transpose(1, 0, 2).reshape(B, nb * 2)))
-    return out[0], out[1]
-
-
-def _newton_ratios(c_full: np.ndarray, z: np.ndarray, weights=None) -> np.ndarray:
-    """p(z) / p'(z) for p(z) = sum_k c_full[k] z^k, evaluated without overflow.
-
-    Inside the unit circle powers of z are used directly; outside, the reversed polynomial in
-    w = 1/z: with q(w) = w^n p(1/w), p / p' = z q / (n q - w q').  The sums are blocked Horner
-    sums: one matrix product with the powers b^0 .. b^(B-1) gives every block's partial sums,
-    which are then summed with the powers of b^B (about n / B blocks).
-    """
-    n = len(c_full) - 1
-    W_in, W_out = _ratio_weights(c_full) if weights is None else weights
-    B = W_in.shape[0]
-    nb = W_in.shape[1] // 2
-    out = np.empty(len(z), dtype=complex)
-    inside = np.abs(z) <= 1.0
-    for mask, is_in, W in ((inside, True, W_in), (~inside, False, W_out)):
-        if not np.any(mask):
-            continue
-        zm = z[mask]
-        b = zm if is_in else 1.0 / zm
-        P = np.empty((len(b), B), dtype=complex)
-        P[:, 0] = 1.0
-        P[:, 1:] = b[:, None]
-        np.cumprod(P, axis=1, out=P)
-        Y = (P @ W).reshape(len(b), nb, 2)  # block partial sums of (value, derivative)
-        if nb > 1:
-            Pw = np.empty((len(b), nb), dtype=complex)  # powers of b^B
-            Pw[:, 0] = 1.0
-            Pw[:, 1:] = (P[:, -1] * b)[:, None]
-            np.cumprod(Pw, axis=1, out=Pw)
-            vd = np.einsum("mjk,mj->mk", Y, Pw)
-        else:
-            vd = Y[:, 0, :]
-        val, der = vd[:, 0], vd[:, 1]
-        if is_in:
-            out[mask] = val / der
-        else:
-            out[mask] = zm * val / (n * val - b * der)
-    return out
-
-
-def _scalar_roots(c: np.ndarray, prev: np.ndarray | None, *, tol: float = 1e-14, maxit: int = 60) -> np.ndarray:
-    """Roots of z^n + c[n-1] z^(n-1) + ... + c[0] by Aberth iteration (eigenvalue fallback).
-
-    Simultaneous (Jacobi-style) Aberth steps; roots whose last correction is below ``tol``
-    relative are frozen, the others keep iterating against all current estimates.
-    """
-    n = len(c)
-    if prev is None or n < 8 or len(prev) >= n:
-        return _companion_roots(c)
-    k_new = n - len(prev)
-    r0 = float(np.mean(np.abs(prev))) or 1.0
-    z = np.concatenate([prev, r0 * np.exp(1j * (np.pi * (np.arange(k_new) + 0.5) / k_new + 0.3))])
-    c_full = np.concatenate([c, [1.0]])
-    weights = _ratio_weights(c_full)
-    active = np.ones(n, bool)
-    idx = np.arange(n)
-    with np.errstate(all="ignore"):
-        for _ in range(maxit):
-            zi = z[idx]
-            ratio = _newton_ratios(c_full, zi, weights)
-            inv = np.subtract.outer(zi, z)
-            np.reciprocal(inv, out=inv)
-            inv[np.arange(len(idx)), idx] = 0.0  # drop j == k from the sum
-            corr = ratio / (1 - ratio * inv.sum(axis=1))
-            if not np.all(np.isfinite(corr)):
-                return _companion_roots(c)
-            zi -= corr
-            z[idx] = zi
-            active[idx] = np.abs(corr) > tol * np.maximum(1.0, np.abs(zi))
-            idx = np.flatnonzero(active)
-            if not idx.size:
-                break
-        else:
-            return _companion_roots(c)
-    # distinct roots only: two estimates that collapsed onto one root mean a failed iteration
-    gap = np.abs(z[:, None] - z[None, :])
-    np.fill_diagonal(gap, np.inf)
-    if gap.min() < 1e-10 * max(1.0, float(np.max(np.abs(z)))):
-        return _companion_roots(c)
-    return z
 
 
 def _solve_denominator(M: np.ndarray, n: int, n_i: int) -> np.ndarray:

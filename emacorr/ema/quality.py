@@ -103,8 +103,17 @@ def reconstruction_error(measured: FRFSet, synthesised: np.ndarray) -> Reconstru
     s = np.asarray(synthesised)
     if s.shape != h.shape:
         raise DimensionError(f"reconstruction_error: synthesised shape {s.shape}, measured {h.shape}")
-    num = np.sqrt(np.sum(np.abs(h - s) ** 2, axis=2))
-    den = np.sqrt(np.sum(np.abs(h) ** 2, axis=2))
+    num2, den2 = _sq_norms(h - s), _sq_norms(h)
+    num, den = np.sqrt(num2), np.sqrt(den2)
     per = np.where(den > 0, num / np.where(den > 0, den, 1), 0.0)
-    tot = float(np.sqrt(np.sum(num**2)) / max(np.sqrt(np.sum(den**2)), np.finfo(float).tiny))
+    tot = float(np.sqrt(np.sum(num2)) / max(np.sqrt(np.sum(den2)), np.finfo(float).tiny))
     return ReconstructionError(per_frf=per, overall=tot)
+
+
+def _sq_norms(x: np.ndarray) -> np.ndarray:
+    """Sum over the last axis of |x|^2, as the dot product of the real and imaginary parts with
+    themselves (one pass, no temporary array)."""
+    x = np.ascontiguousarray(x)
+    if np.iscomplexobj(x):
+        x = x.view(x.real.dtype)
+    return np.einsum("...k,...k->...", x, x)

@@ -58,7 +58,9 @@ import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.cluster.hierarchy import fcluster, linkage
+from scipy.cluster.hierarchy import linkage
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
 
 from ..errors import EmacorrWarning, ParameterError, SolverError
 from .stabilization import StabilizationResult, _vec_mac
@@ -151,41 +153,73 @@ def _distance(f, z, l, freq_tol, damp_tol, vec_tol, bw_fraction, pairs=None):
     return d
 
 
+def _median(x: np.ndarray) -> float:
+    """np.median of a 1-D array (the same value: the middle element, or the mean of the two), without
+    its overhead (selection takes thousands of medians of small arrays)."""
+    s = np.sort(x)
+    h = len(s) // 2
+    return float(s[h]) if len(s) % 2 else float((s[h - 1] + s[h]) / 2)
+
+
 def _merge_split_clusters(groups, f, z, l, o, freq_tol, vec_tol, bw_fraction, max_overlap=0.2):
     """Join clusters of one mode that damping scatter split apart (see the module doc).
 
-    The medians of each cluster are computed once and updated for the merged cluster only.
+    Repeatedly joins the closest pair of clusters (of three or more poles; by the distance of their
+    medians, below 1) whose orders overlap little.  The medians and the distances of each cluster
+    are computed once and updated for the merged cluster only; a pair whose overlap was too large
+    stays so until one of the two changes.
     """
     groups = list(groups)
     big = [g for g in groups if len(g) >= 3]  # pairs and single poles are noise: never a column
     small = [g for g in groups if len(g) < 3]
+    n = len(big)
+    if n < 2:
+        return big + small
 
     def stats(g):
-        fm = float(np.median(f[g]))
-        return fm, float(np.median(z[g])), l[g[np.argmin(np.abs(f[g] - fm))]]
+        fm = _median(f[g])
+        return fm, _median(z[g]), l[g[np.argmin(np.abs(f[g] - fm))]]
 
     st = [stats(g) for g in big]
-    while len(big) >= 2:
-        fm = np.array([x[0] for x in st])
-        zm = np.array([x[1] for x in st])
-        lm = np.array([x[2] for x in st])
-        d = _distance(fm, zm, lm, freq_tol, None, vec_tol, bw_fraction)
-        i, j = np.triu_indices(len(big), k=1)
-        cand = np.flatnonzero(d < 1)
+    fm = np.array([x[0] for x in st])
+    zm = np.array([x[1] for x in st])
+    lm = np.array([x[2] for x in st])
+    orders = [set(o[g].tolist()) for g in big]
+    # D[a, b] (a < b, slots of ``big``; a merged cluster keeps the lower slot, the other is dead):
+    # the distance, inf below the diagonal and for dead slots
+    D = np.full((n, n), np.inf)
+    iu, ju = np.triu_indices(n, k=1)
+    D[iu, ju] = _distance(fm, zm, lm, freq_tol, None, vec_tol, bw_fraction)
+    # candidates: D < 1 and not found to overlap too much (both clusters unchanged since the test)
+    cand = D < 1
+    alive = np.ones(n, bool)
+    while True:
+        ci, cj = np.divmod(np.flatnonzero(cand), n)  # row-major: the condensed (i, j) order
         best = None
-        for c in cand[np.argsort(d[cand], kind="stable")]:
-            ga, gb = big[i[c]], big[j[c]]
-            oa, ob = set(o[ga].tolist()), set(o[gb].tolist())
+        for c in np.argsort(D[ci, cj], kind="stable"):
+            a, b = int(ci[c]), int(cj[c])
+            oa, ob = orders[a], orders[b]
             if len(oa & ob) <= max_overlap * min(len(oa), len(ob)):
-                best = (int(i[c]), int(j[c]))
+                best = (a, b)
                 break
+            cand[a, b] = False
         if best is None:
             break
         a, b = best
         big[a] = np.concatenate([big[a], big[b]])
-        st[a] = stats(big[a])
-        del big[b], st[b]
-    return big + small
+        orders[a] = orders[a] | orders[b]
+        fm[a], zm[a], lm[a] = stats(big[a])
+        alive[b] = False
+        for X, v in ((D, np.inf), (cand, False)):
+            X[b, :] = v
+            X[:, b] = v
+        others = np.flatnonzero(alive)
+        lo, hi = others[others < a], others[others > a]
+        pi = np.concatenate([lo, np.full(len(hi), a)])
+        pj = np.concatenate([np.full(len(lo), a), hi])
+        D[pi, pj] = _distance(fm, zm, lm, freq_tol, None, vec_tol, bw_fraction, pairs=(pi, pj))
+        cand[pi, pj] = D[pi, pj] < 1
+    return [g for g, k in zip(big, alive) if k] + small
 
 
 def _reach_factor(z, freq_tol, bw_fraction, damp_tol):
@@ -200,9 +234,9 @@ def _reach_factor(z, freq_tol, bw_fraction, damp_tol):
     return (1 + t / 2) / (1 - t / 2) * (1 + 1e-12)
 
 
-def _segment_distance(f, z, l, freq_tol, damp_tol, vec_tol, bw_fraction):
-    """Condensed distance of frequency-sorted poles, computed only for the pairs within reach
-    (:func:`_reach_factor`); every other pair gets 2 (> 1, never joined below the cut)."""
+def _pairs_within_reach(f, z, l, freq_tol, damp_tol, vec_tol, bw_fraction):
+    """(i, j, d) of the pairs i < j of frequency-sorted poles within reach (:func:`_reach_factor`),
+    d their distance capped at 2; every other pair is farther than 1."""
     n = len(f)
     reach = f * _reach_factor(z, freq_tol, bw_fraction, damp_tol)
     last = np.searchsorted(f, reach, side="right") - 1  # highest j that may be within 1 of i
@@ -210,11 +244,69 @@ def _segment_distance(f, z, l, freq_tol, damp_tol, vec_tol, bw_fraction):
     i = np.repeat(np.arange(n), cnt)
     start = np.cumsum(cnt) - cnt
     j = i + 1 + (np.arange(len(i)) - np.repeat(start, cnt))
-    d = np.full(n * (n - 1) // 2, 2.0)
-    if len(i):
-        k = n * i - i * (i + 1) // 2 + (j - i - 1)
-        d[k] = np.minimum(_distance(f, z, l, freq_tol, damp_tol, vec_tol, bw_fraction, pairs=(i, j)), 2.0)
-    return d
+    d = np.minimum(_distance(f, z, l, freq_tol, damp_tol, vec_tol, bw_fraction, pairs=(i, j)), 2.0) if len(i) \
+        else np.zeros(0)
+    return i, j, d
+
+
+def _condensed(n, i, j, d):
+    """Condensed distance vector of ``n`` points: ``d`` at the pairs (i, j), i < j; 2 elsewhere."""
+    out = np.full(n * (n - 1) // 2, 2.0)
+    out[n * i - i * (i + 1) // 2 + (j - i - 1)] = d
+    return out
+
+
+def _flat_clusters(Z: np.ndarray, t: float) -> np.ndarray:
+    """Flat cluster labels of a monotone linkage ``Z`` cut at height ``t``: the leaves joined by merges
+    of height <= t (``fcluster(Z, t, criterion="distance")`` up to the label numbers).
+
+    Each leaf is labelled by its highest ancestor of height <= t, found by pointer jumping.
+    """
+    n = len(Z) + 1
+    up = np.arange(2 * n - 1)
+    k = np.flatnonzero(Z[:, 2] <= t)
+    ch = Z[k, :2].astype(np.int64)
+    up[ch[:, 0]] = n + k  # merge k forms node n + k
+    up[ch[:, 1]] = n + k
+    while True:
+        nxt = up[up]
+        if np.array_equal(nxt, up):
+            return up[:n]
+        up = nxt
+
+
+def _cluster_segment(f, z, l, freq_tol, damp_tol, vec_tol, bw_fraction):
+    """Average-linkage clusters (cut at 1) of frequency-sorted poles, as lists of indices.
+
+    Clustered per connected component of the graph of pairs within distance 1: a merge across two
+    components joins clusters all of whose pairs are farther than 1, at an average distance above the
+    cut, so the flat clusters are those of one linkage of all the poles (with far fewer pairs).
+    """
+    n = len(f)
+    i, j, d = _pairs_within_reach(f, z, l, freq_tol, damp_tol, vec_tol, bw_fraction)
+    near = d <= 1
+    graph = coo_matrix((np.ones(int(near.sum())), (i[near], j[near])), shape=(n, n))
+    _n_comp, comp = connected_components(graph, directed=False)
+    srt = np.argsort(comp, kind="stable")
+    first = np.flatnonzero(np.diff(comp[srt])) + 1
+    size = np.diff(np.concatenate([[0], first, [n]]))
+    loc = np.empty(n, np.int64)  # index of each pole within its component
+    loc[srt] = np.arange(n) - np.repeat(np.concatenate([[0], first]), size)
+    same = comp[i] == comp[j]
+    ps = np.argsort(comp[i[same]], kind="stable")
+    pi, pj, pd = i[same][ps], j[same][ps], d[same][ps]
+    pc = comp[pi]
+    out = []
+    for mem in np.split(srt, first):
+        if len(mem) < 3:  # one pole, or a pair within 1 (joined: its distance is at most the cut)
+            out.append(mem)
+            continue
+        a, b = np.searchsorted(pc, comp[mem[0]], side="left"), np.searchsorted(pc, comp[mem[0]], side="right")
+        dc = _condensed(len(mem), loc[pi[a:b]], loc[pj[a:b]], pd[a:b])
+        labels = _flat_clusters(linkage(dc, method="average"), 1.0)
+        ls = np.argsort(labels, kind="stable")
+        out += [mem[g] for g in np.split(ls, np.flatnonzero(np.diff(labels[ls])) + 1)]
+    return out
 
 
 def _segments(f, z, freq_tol, bw_fraction, damp_tol):
@@ -313,24 +405,21 @@ def select_poles(
         if seg.size == 1:
             clusters.append(seg)
             continue
-        d = _segment_distance(f[seg], z[seg], l[seg], freq_tol, damp_tol, vec_tol, bw_fraction)
-        labels = fcluster(linkage(d, method="average"), t=1.0, criterion="distance")
-        srt = np.argsort(labels, kind="stable")
-        bounds = np.flatnonzero(np.diff(labels[srt])) + 1
-        clusters += [np.sort(seg[g]) for g in np.split(srt, bounds)]
+        clusters += [np.sort(seg[g]) for g in _cluster_segment(f[seg], z[seg], l[seg], freq_tol, damp_tol, vec_tol,
+                                                                 bw_fraction)]
     clusters.sort(key=lambda g: int(g[0]))
     groups = _merge_split_clusters(clusters, f, z, l, o, freq_tol, vec_tol, bw_fraction)
     cols, rejected, n_noise = [], [], 0
     for mem in groups:
         ords = np.unique(o[mem])
         n_sup = len(ords)
-        fm, zm = float(np.median(f[mem])), float(np.median(z[mem]))
-        onset = int(ords[0])
-        n_possible = int(np.count_nonzero(orders_all >= onset))
-        share = n_sup / max(n_possible, 1)
         if n_sup < max(3, min_orders // 2):
             n_noise += len(mem)
             continue
+        fm, zm = _median(f[mem]), _median(z[mem])
+        onset = int(ords[0])
+        n_possible = len(orders_all) - int(np.searchsorted(orders_all, onset))  # orders >= onset
+        share = n_sup / max(n_possible, 1)
 
         def rej(reason, detail, fm=fm, zm=zm, n_sup=n_sup, onset=onset, share=share):
             rejected.append(RejectedColumn(fm, zm, n_sup, onset, float(share), reason, detail))
@@ -346,7 +435,7 @@ def select_poles(
             rej("intermittent", f"stable at {n_sup} of the {n_possible} orders from its onset {onset} "
                                 f"({share:.0%} < {min_fraction:.0%})")
             continue
-        s_frac = float(np.mean(sfull[mem]))
+        s_frac = np.count_nonzero(sfull[mem]) / len(mem)
         if s_frac < min_stable:
             rej("unstable", f"only {s_frac:.0%} of its poles are stable in frequency, damping and vector "
                             f"(needs {min_stable:.0%})")

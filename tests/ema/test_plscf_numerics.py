@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from emacorr.ema import fit, plscf
+from emacorr.ema.roots import companion_roots
 
 
 def _sub(mck, n=24):
@@ -85,7 +86,7 @@ def test_aberth_roots_equal_companion_eigenvalues(mck, monkeypatch):
     P = sys.modules["emacorr.ema.plscf"]
     frf = _sub(mck).select(references=mck["frf"].references[[0]])
     fast = plscf(frf, f_lo_hz=90, f_hi_hz=1000, orders=range(2, 61))
-    monkeypatch.setattr(P, "_scalar_roots", lambda c, prev: P._companion_roots(c))
+    monkeypatch.setattr(P, "_scalar_roots", lambda c, prev: companion_roots(c))
     ref = plscf(frf, f_lo_hz=90, f_hi_hz=1000, orders=range(2, 61))
     for k in range(len(ref)):
         a, b = fast.poles[k], ref.poles[k]

@@ -9,7 +9,7 @@ Oracles (none of them uses the fast code's tricks):
 - the lag sums by the explicit sum of exp(j d theta_k) x_k (no FFT);
 - the per-order poles (Aberth seeded by the previous order, overlapping the Gram worker
   threads) by LAPACK's companion-matrix eigenvalues of every order;
-- the blocked-Horner Newton ratios by numpy.polyval.
+- (the root finder's own oracles are in test_roots.py).
 """
 
 from __future__ import annotations
@@ -21,6 +21,7 @@ import pytest
 import scipy.linalg as sla
 
 from emacorr.ema import plscf
+from emacorr.ema.roots import companion_roots
 
 P = sys.modules["emacorr.ema.plscf"]
 
@@ -108,7 +109,7 @@ def test_aberth_roots_equal_companion_eigenvalues_to_order_120(one_reference, mo
     order's poles equal LAPACK's companion-matrix eigenvalues (numpy dgeev) to 1e-9 relative."""
     orders = range(2, 121, 2)
     fast = plscf(one_reference, f_lo_hz=90, f_hi_hz=1000, orders=orders)
-    monkeypatch.setattr(P, "_scalar_roots", lambda c, prev: P._companion_roots(c))
+    monkeypatch.setattr(P, "_scalar_roots", lambda c, prev: companion_roots(c))
     eig = plscf(one_reference, f_lo_hz=90, f_hi_hz=1000, orders=orders)
     assert list(fast.orders) == list(eig.orders)
     for k in range(len(eig)):
@@ -116,18 +117,6 @@ def test_aberth_roots_equal_companion_eigenvalues_to_order_120(one_reference, mo
         assert len(a) == len(b)
         if len(b):
             assert np.max(np.abs(a - b) / np.abs(b)) < 1e-9
-
-
-@pytest.mark.parametrize("n", [3, 15, 16, 17, 100, 200])
-def test_newton_ratios_equal_polyval(n):
-    """The blocked-Horner p(z)/p'(z) (direct powers inside the unit circle, the reversed
-    polynomial outside) equals numpy.polyval of p and of its derivative, to 1e-12 relative."""
-    rng = np.random.default_rng(n)
-    c_full = np.concatenate([0.3 * rng.standard_normal(n), [1.0]])
-    z = np.exp(1j * rng.uniform(0, 2 * np.pi, 60)) * (1 + 0.05 * rng.standard_normal(60))
-    ref = np.polyval(c_full[::-1], z) / np.polyval(np.polyder(c_full[::-1]), z)
-    got = P._newton_ratios(c_full, z)
-    assert np.max(np.abs(got - ref) / np.abs(ref)) < 1e-12
 
 
 def test_worker_failure_reaches_the_caller(monkeypatch):

@@ -1,0 +1,171 @@
+"""Roots of the single-reference pLSCF denominator: Aberth iteration seeded by the previous order.
+
+With one reference the poles of order ``n`` are the roots of a real monic polynomial of degree
+``n``.  :func:`scalar_roots` finds them by simultaneous (Jacobi-style) Aberth steps started from
+the roots of the previous solved order plus new points on a circle (O(n^2) per step instead of
+the O(n^3) companion eigenproblem); it falls back to the companion-matrix eigenvalues
+(:func:`companion_roots`, LAPACK) whenever the iteration does not converge or two estimates
+collapse onto one root.
+
+The Newton ratios ``p / p'`` are blocked Horner sums (:func:`newton_ratios`): inside the unit
+circle in powers of ``z``, outside in powers of ``w = 1 / z`` with the reversed polynomial (no
+overflow), for all points in one matrix product.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["companion_roots", "newton_ratios", "ratio_weights", "scalar_roots"]
+
+#: block length of the blocked Horner evaluation in :func:`newton_ratios`
+HORNER_BLOCK = 16
+
+
+def companion_roots(c: np.ndarray) -> np.ndarray:
+    """Roots of z^n + c[n-1] z^(n-1) + ... + c[0] as companion-matrix eigenvalues (LAPACK dgeev)."""
+    n = len(c)
+    C = np.zeros((n, n))
+    if n > 1:
+        C[:-1, 1:] = np.eye(n - 1)
+    C[-1, :] = -c
+    return np.linalg.eigvals(C)
+
+
+def ratio_weights(c_full: np.ndarray) -> np.ndarray:
+    """Blocked coefficients of p, p', q and q' for :func:`newton_ratios`, q(w) = w^n p(1/w).
+
+    A (4 nb, B) complex matrix (B = ``HORNER_BLOCK``, nb = ceil((n + 1) / B)): row 4 j + k holds
+    the coefficients of the powers jB .. jB+B-1 of p (k = 0), p' (1), q (2) and q' (3), zero
+    padded.
+    """
+    n = len(c_full) - 1
+    B = HORNER_BLOCK
+    nb = -(-(n + 1) // B)
+    k = np.arange(1, n + 1)
+    W = np.zeros((4, nb * B), dtype=complex)
+    rev = c_full[::-1]
+    W[0, : n + 1] = c_full
+    W[1, :n] = k * c_full[1:]
+    W[2, : n + 1] = rev
+    W[3, :n] = k * rev[1:]
+    return np.ascontiguousarray(W.reshape(4, nb, B).transpose(1, 0, 2).reshape(nb * 4, B))
+
+
+def _powers(b: np.ndarray, k: int) -> np.ndarray:
+    """(k, m) array of b^0 .. b^(k-1) (by doubling: about log2 k array products)."""
+    out = np.empty((k, len(b)), dtype=complex)
+    out[0] = 1.0
+    if k > 1:
+        out[1] = b
+    h, bp = 2, b
+    while h < k:
+        bp = bp * bp  # b^h
+        e = min(2 * h, k)
+        np.multiply(out[: e - h], bp, out=out[h:e])
+        h = e
+    return out
+
+
+def newton_ratios(W: np.ndarray, z: np.ndarray, n: int, inside: np.ndarray | None = None) -> np.ndarray:
+    """p(z) / p'(z) for the degree-``n`` polynomial whose :func:`ratio_weights` are ``W``.
+
+    Inside the unit circle (``inside``, default ``|z| <= 1``) powers of z are used directly;
+    outside, those of w = 1/z: with q(w) = w^n p(1/w), p / p' = z q / (n q - w q').  The sums are
+    blocked Horner sums: one matrix product with the powers b^0 .. b^(B-1) gives every block's
+    partial sums of (p, p', q, q'), which are then summed with the powers of b^B.
+    """
+    B = W.shape[1]
+    nb = W.shape[0] // 4
+    if inside is None:
+        inside = np.abs(z) <= 1.0
+    all_in = bool(inside.all())
+    b = z if all_in else np.where(inside, z, 1.0 / z)
+    pb = _powers(b, B)
+    Y = (W @ pb).reshape(nb, 4, len(z))  # block partial sums
+    vd = np.einsum("jkm,jm->km", Y, _powers(pb[-1] * b, nb)) if nb > 1 else Y[0]
+    if all_in:
+        return vd[0] / vd[1]
+    return np.where(inside, vd[0] / vd[1], z * vd[2] / (n * vd[2] - b * vd[3]))
+
+
+def _distinct(z: np.ndarray, gap: float) -> bool:
+    """True when no two of the points ``z`` are closer than ``gap``.
+
+    Sorted by real part, a close pair lies in a run of consecutive points whose real parts differ
+    by less than ``gap``; runs of two (conjugate pairs) are checked directly, longer runs pair by pair.
+    """
+    srt = np.sort_complex(z)
+    near = np.diff(srt.real) < gap
+    if not near.any():
+        return True
+    i = np.flatnonzero(near)
+    if not np.any(np.diff(i) == 1):  # every run is a single pair
+        return bool(np.all(np.abs(srt[i + 1] - srt[i]) >= gap))
+    for a, b in _runs(i):
+        pts = srt[a : b + 2]
+        d = np.abs(pts[:, None] - pts[None, :])
+        np.fill_diagonal(d, np.inf)
+        if d.min() < gap:
+            return False
+    return True
+
+
+def _runs(i: np.ndarray):
+    """(first, last) of each run of consecutive integers in the sorted array ``i``."""
+    cut = np.flatnonzero(np.diff(i) != 1)
+    starts = np.concatenate([[0], cut + 1])
+    ends = np.concatenate([cut, [len(i) - 1]])
+    return [(int(i[s]), int(i[e])) for s, e in zip(starts, ends)]
+
+
+def scalar_roots(c: np.ndarray, prev: np.ndarray | None, *, tol: float = 1e-14, loose: float = 1e-9,
+                 maxit: int = 60) -> np.ndarray:
+    """Roots of z^n + c[n-1] z^(n-1) + ... + c[0] by Aberth iteration (eigenvalue fallback).
+
+    Simultaneous (Jacobi-style) Aberth steps from ``prev`` (the previous order's roots) and new
+    points on a circle.  A root is frozen when its last correction ``a`` is below ``tol``
+    relative (to max(1, |z|)), or below ``loose`` relative with the next correction predicted
+    below ``tol`` from the observed rate (``a (a / a_prev)^2``, a quadratic rate: Aberth's is
+    cubic); the other roots keep iterating against all current estimates.
+    """
+    n = len(c)
+    if prev is None or n < 8 or len(prev) >= n:
+        return companion_roots(c)
+    k_new = n - len(prev)
+    r0 = float(np.mean(np.abs(prev))) or 1.0
+    z = np.concatenate([prev, r0 * np.exp(1j * (np.pi * (np.arange(k_new) + 0.5) / k_new + 0.3))])
+    W = ratio_weights(np.concatenate([c, [1.0]]))
+    idx = np.arange(n)
+    rows = np.arange(n)
+    absz = np.abs(z)
+    last = np.full(n, np.inf)
+    with np.errstate(all="ignore"):
+        for _ in range(maxit):
+            zi = z[idx]
+            m = len(idx)
+            ratio = newton_ratios(W, zi, n, absz[idx] <= 1.0)
+            inv = np.subtract.outer(zi, z)
+            inv[rows[:m], idx] = np.inf  # 1 / inf = 0: drops j == k from the sum
+            np.reciprocal(inv, out=inv)
+            corr = ratio / (1 - ratio * inv.sum(axis=1))
+            zi -= corr
+            a = np.abs(corr)
+            if not a.max() < np.inf:  # inf or nan
+                return companion_roots(c)
+            z[idx] = zi
+            s = np.abs(zi)
+            absz[idx] = s
+            s = np.maximum(s, 1.0)
+            rho = a / last[idx]
+            go = (a > tol * s) & ((a > loose * s) | (a * rho * rho > tol * s))
+            last[idx] = a
+            idx = idx[go]
+            if not idx.size:
+                break
+        else:
+            return companion_roots(c)
+    # distinct roots only: two estimates that collapsed onto one root mean a failed iteration
+    if not _distinct(z, 1e-10 * max(1.0, float(np.max(absz)))):
+        return companion_roots(c)
+    return z
