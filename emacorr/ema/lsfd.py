@@ -172,13 +172,12 @@ def lsfd(
             f"lsfd: {n_f} lines in {lo:g}..{hi:g} Hz are too few for {n_m} modes"
             f"{' and residuals' if residuals else ''} ({n_unk} real unknowns per FRF)"
         )
-    A = _basis(w, p, k, residuals)
-    h = data.reshape(n_o * n_i, n_f).T  # (n_f, n_frf)
-    B = np.vstack([h.real, h.imag])
+    A = _basis(w, p, k, residuals)  # rows: real parts of the lines, then imaginary parts
+    wt2 = None
     if coherence_weights and frf.coherence is not None:
         wt = np.sqrt(np.clip(np.mean(frf.coherence[..., lines], axis=(0, 1)), 0.0, 1.0))
         wt2 = np.concatenate([wt, wt])[:, None]
-        A, B = A * wt2, B * wt2
+        A = A * wt2
     cscale = np.linalg.norm(A, axis=0)
     cscale = np.where(cscale > 0, cscale, 1.0)
     A = A / cscale
@@ -186,7 +185,12 @@ def lsfd(
 
     with blas_threads(1):  # a tall thin QR: BLAS threads only contend
         Q, Rr = np.linalg.qr(A, mode="reduced")
-        QtB = Q.T @ B
+        # Q^T (W B) with B = [Re H; Im H] (lines x FRFs), as (H_interleaved Q_interleaved)^T: the FRF
+        # rows read in place as interleaved real and imaginary parts (no transposed copy of the data)
+        Qw = Q if wt2 is None else Q * wt2
+        Qi = np.empty_like(Qw)
+        Qi[0::2], Qi[1::2] = Qw[:n_f], Qw[n_f:]
+        QtB = (_interleaved_rows(data.reshape(n_o * n_i, n_f)) @ Qi).T
     cond = np.abs(np.diag(Rr))
     if cond.min() < 1e-13 * cond.max():
         warnings.warn(
@@ -219,6 +223,14 @@ def lsfd(
         f_hi_hz=float(f_band[-1]),
         driving_point=dp_label,
     )
+
+
+def _interleaved_rows(h: np.ndarray) -> np.ndarray:
+    """(n, 2 m) real view of complex (n, m) rows, Re and Im interleaved (a copy only when a row is
+    not contiguous)."""
+    if h.strides[-1] != h.itemsize:
+        h = np.ascontiguousarray(h)
+    return h.view(h.real.dtype)
 
 
 def _dp_index(band: FRFSet, label: str) -> int:

@@ -119,18 +119,12 @@ def _check_data(d: np.ndarray, name: str, frf: FRFSet, *, stacklevel: int = 3) -
     a view) with the DOF labels of ``frf``; the warning points ``stacklevel`` frames up."""
     if d.size == 0:
         raise DimensionError(f"{name}: holds no FRF lines")
-    parts = (d.real, d.imag) if np.iscomplexobj(d) else (d,)
-    # a finite sum means finite values (inf and nan propagate); only an overflowing sum needs the full test
-    with np.errstate(over="ignore", invalid="ignore"):
-        total = sum(float(np.sum(x)) for x in parts)
-    if not np.isfinite(total) and not np.all(np.isfinite(d)):
+    if not np.all(np.isfinite(d)):
         raise ParameterError(f"{name}: FRF data contain NaN or inf; expected finite values")
-    # a row is zero when its largest and smallest real and imaginary parts are zero
-    zero_rows = np.ones(d.shape[:-1], bool)
-    for x in parts:
-        zero_rows &= (x.max(axis=-1) == 0) & (x.min(axis=-1) == 0)
-    if np.all(zero_rows):
+    nonzero = d != 0  # |d| > 0 for finite d, without the square roots
+    if not np.any(nonzero):
         raise ParameterError(f"{name}: every FRF is zero in the band; nothing to fit")
+    zero_rows = ~np.any(nonzero, axis=2)
     if np.any(zero_rows):
         o, i = np.nonzero(zero_rows)
         pairs = [f"{frf.responses.labels()[a]}/{frf.references.labels()[b]}" for a, b in zip(o[:5], i[:5])]

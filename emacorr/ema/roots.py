@@ -20,6 +20,9 @@ __all__ = ["companion_roots", "newton_ratios", "ratio_weights", "scalar_roots"]
 
 #: block length of the blocked Horner evaluation in :func:`newton_ratios`
 HORNER_BLOCK = 16
+#: below this degree the companion eigenvalues are cheaper than the Aberth steps (measured: LAPACK
+#: 0.1 ms at degree 20, 0.5 ms at 50, 4 ms at 100; Aberth about 0.5 ms up to 50, 0.9 ms at 100)
+EIG_BELOW = 48
 
 
 def companion_roots(c: np.ndarray) -> np.ndarray:
@@ -32,24 +35,26 @@ def companion_roots(c: np.ndarray) -> np.ndarray:
     return np.linalg.eigvals(C)
 
 
-def ratio_weights(c_full: np.ndarray) -> np.ndarray:
-    """Blocked coefficients of p, p', q and q' for :func:`newton_ratios`, q(w) = w^n p(1/w).
+def ratio_weights(c_full: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Real coefficients of p, p', q and q' for :func:`newton_ratios`, q(w) = w^n p(1/w).
 
-    A (4 nb, B) complex matrix (B = ``HORNER_BLOCK``, nb = ceil((n + 1) / B)): row 4 j + k holds
-    the coefficients of the powers jB .. jB+B-1 of p (k = 0), p' (1), q (2) and q' (3), zero
+    ``(Wf, Wb)``: ``Wf`` (4, n + 1), row k the coefficients of the powers 0..n of p (k = 0),
+    p' (1), q (2) and q' (3); ``Wb`` the same blocked, (4 nb, B) with B = ``HORNER_BLOCK`` and
+    nb = ceil((n + 1) / B): row 4 j + k holds the coefficients of the powers jB .. jB+B-1, zero
     padded.
     """
     n = len(c_full) - 1
     B = HORNER_BLOCK
     nb = -(-(n + 1) // B)
     k = np.arange(1, n + 1)
-    W = np.zeros((4, nb * B), dtype=complex)
+    W = np.zeros((4, nb * B))
     rev = c_full[::-1]
     W[0, : n + 1] = c_full
     W[1, :n] = k * c_full[1:]
     W[2, : n + 1] = rev
     W[3, :n] = k * rev[1:]
-    return np.ascontiguousarray(W.reshape(4, nb, B).transpose(1, 0, 2).reshape(nb * 4, B))
+    blocked = np.ascontiguousarray(W.reshape(4, nb, B).transpose(1, 0, 2).reshape(nb * 4, B))
+    return np.ascontiguousarray(W[:, : n + 1]), blocked
 
 
 def _powers(b: np.ndarray, k: int) -> np.ndarray:
@@ -67,23 +72,45 @@ def _powers(b: np.ndarray, k: int) -> np.ndarray:
     return out
 
 
-def newton_ratios(W: np.ndarray, z: np.ndarray, n: int, inside: np.ndarray | None = None) -> np.ndarray:
+def _real_times(W: np.ndarray, P: np.ndarray) -> np.ndarray:
+    """W @ P for real W (a, b) and complex C-contiguous P (b, m), as one real product."""
+    m = P.shape[1]
+    return (W @ P.view(float)).view(complex).reshape(W.shape[0], m)
+
+
+#: at most this many points times (degree + 1): plain powers (one cumulative product) instead of
+#: the blocked sums, whose fixed cost dominates for the few points of the last iterations
+_DIRECT = 1600
+
+
+def newton_ratios(W: tuple[np.ndarray, np.ndarray], z: np.ndarray, n: int,
+                  inside: np.ndarray | None = None) -> np.ndarray:
     """p(z) / p'(z) for the degree-``n`` polynomial whose :func:`ratio_weights` are ``W``.
 
     Inside the unit circle (``inside``, default ``|z| <= 1``) powers of z are used directly;
     outside, those of w = 1/z: with q(w) = w^n p(1/w), p / p' = z q / (n q - w q').  The sums are
     blocked Horner sums: one matrix product with the powers b^0 .. b^(B-1) gives every block's
-    partial sums of (p, p', q, q'), which are then summed with the powers of b^B.
+    partial sums of (p, p', q, q'), which are then summed with the powers of b^B; for few points
+    all powers b^0 .. b^n and one product.
     """
-    B = W.shape[1]
-    nb = W.shape[0] // 4
+    Wf, Wb = W
+    m = len(z)
     if inside is None:
         inside = np.abs(z) <= 1.0
     all_in = bool(inside.all())
     b = z if all_in else np.where(inside, z, 1.0 / z)
-    pb = _powers(b, B)
-    Y = (W @ pb).reshape(nb, 4, len(z))  # block partial sums
-    vd = np.einsum("jkm,jm->km", Y, _powers(pb[-1] * b, nb)) if nb > 1 else Y[0]
+    if m * (n + 1) <= _DIRECT:
+        P = np.empty((n + 1, m), dtype=complex)
+        P[0] = 1.0
+        P[1:] = b
+        np.cumprod(P, axis=0, out=P)
+        vd = _real_times(Wf, P)
+    else:
+        B = Wb.shape[1]
+        nb = Wb.shape[0] // 4
+        pb = _powers(b, B)
+        Y = _real_times(Wb, pb).reshape(nb, 4, m)  # block partial sums
+        vd = np.einsum("jkm,jm->km", Y, _powers(pb[-1] * b, nb)) if nb > 1 else Y[0]
     if all_in:
         return vd[0] / vd[1]
     return np.where(inside, vd[0] / vd[1], z * vd[2] / (n * vd[2] - b * vd[3]))
@@ -124,13 +151,14 @@ def scalar_roots(c: np.ndarray, prev: np.ndarray | None, *, tol: float = 1e-14, 
     """Roots of z^n + c[n-1] z^(n-1) + ... + c[0] by Aberth iteration (eigenvalue fallback).
 
     Simultaneous (Jacobi-style) Aberth steps from ``prev`` (the previous order's roots) and new
-    points on a circle.  A root is frozen when its last correction ``a`` is below ``tol``
-    relative (to max(1, |z|)), or below ``loose`` relative with the next correction predicted
-    below ``tol`` from the observed rate (``a (a / a_prev)^2``, a quadratic rate: Aberth's is
-    cubic); the other roots keep iterating against all current estimates.
+    points on a circle; below degree ``EIG_BELOW`` (or without ``prev``) the companion
+    eigenvalues.  A root is frozen when its last correction ``a`` is below ``tol`` relative (to
+    max(1, |z|)), or below ``loose`` relative with the next correction predicted below ``tol``
+    from the observed rate (``a (a / a_prev)^2``, a quadratic rate: Aberth's is cubic); the other
+    roots keep iterating against all current estimates.
     """
     n = len(c)
-    if prev is None or n < 8 or len(prev) >= n:
+    if prev is None or n < EIG_BELOW or len(prev) >= n:
         return companion_roots(c)
     k_new = n - len(prev)
     r0 = float(np.mean(np.abs(prev))) or 1.0

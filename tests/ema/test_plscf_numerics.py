@@ -84,6 +84,7 @@ def test_aberth_roots_equal_companion_eigenvalues(mck, monkeypatch):
     import sys
 
     P = sys.modules["emacorr.ema.plscf"]
+    monkeypatch.setattr(sys.modules["emacorr.ema.roots"], "EIG_BELOW", 8)  # Aberth from order 8 up
     frf = _sub(mck).select(references=mck["frf"].references[[0]])
     fast = plscf(frf, f_lo_hz=90, f_hi_hz=1000, orders=range(2, 61))
     monkeypatch.setattr(P, "_scalar_roots", lambda c, prev: companion_roots(c))

@@ -107,6 +107,7 @@ def test_aberth_roots_equal_companion_eigenvalues_to_order_120(one_reference, mo
     """With one reference and orders 2..120 (Aberth iterations seeded by the previous order,
     blocked-Horner Newton ratios, per-order work overlapping the threaded Gram workers), every
     order's poles equal LAPACK's companion-matrix eigenvalues (numpy dgeev) to 1e-9 relative."""
+    monkeypatch.setattr(sys.modules["emacorr.ema.roots"], "EIG_BELOW", 8)  # Aberth from order 8 up
     orders = range(2, 121, 2)
     fast = plscf(one_reference, f_lo_hz=90, f_hi_hz=1000, orders=orders)
     monkeypatch.setattr(P, "_scalar_roots", lambda c, prev: companion_roots(c))

@@ -64,12 +64,14 @@ def _random_chain(degrees, seed):
     return out
 
 
-def test_scalar_roots_chain_equals_companion_eigenvalues():
+@pytest.mark.parametrize("eig_below", [8, R.EIG_BELOW])
+def test_scalar_roots_chain_equals_companion_eigenvalues(eig_below, monkeypatch):
     """Aberth iteration seeded by the previous degree's roots gives every degree's roots equal to the
     companion-matrix eigenvalues of numpy.roots (balanced companion, LAPACK) to 1e-9 relative, or, for
     the worse conditioned ones, as close as the unbalanced companion eigenvalues (numpy.linalg.eigvals)
     are to them (within a factor 10); with and without the loose stopping rule (which freezes a root
     whose predicted next correction is below the tolerance)."""
+    monkeypatch.setattr(R, "EIG_BELOW", eig_below)  # 8: Aberth from degree 8 up
     degrees = list(range(2, 81, 2))
     polys = _random_chain(degrees, seed=4)
     for loose in (1e-9, 1e-14):
