@@ -456,7 +456,8 @@ def _per_order(ords, T, G, n_i, dt, w_lo, w_hi) -> dict:
     """Solve every order (ascending) from the sub-blocks of T and G: {order: (poles, part)}.
 
     ``G`` is a dict {n: G_n} or an iterator of (n, G_n) in ascending order (consumed as it is
-    produced, see :func:`_reduced_normal_stream`).
+    produced, see :func:`_reduced_normal_stream`); an iterator's denominators are solved on a
+    thread of their own (:func:`_denominators`, LAPACK releases the GIL), ahead of the roots.
 
     With one reference the poles are the roots of a scalar polynomial; they are found by Aberth
     iteration started from the previous order's roots (O(n^2) per step instead of the O(n^3)
@@ -465,25 +466,34 @@ def _per_order(ords, T, G, n_i, dt, w_lo, w_hi) -> dict:
     eigenproblem gives the poles and the participation vectors.
     """
     ords = sorted(int(n) for n in ords)
-    stream = iter(sorted(G.items())) if isinstance(G, dict) else G
-    return _solve_chain(ords, T, stream, n_i, dt, w_lo, w_hi)
+    if isinstance(G, dict):
+        denoms = _denominators(iter(sorted(G.items())), T, n_i)
+    else:
+        denoms = _threaded(_denominators(G, T, n_i))
+    return _solve_chain(ords, denoms, n_i, dt, w_lo, w_hi)
 
 
-def _solve_chain(ords, T, stream, n_i, dt, w_lo, w_hi) -> dict:
+def _denominators(stream, T, n_i):
+    """(n, A_0..A_{n-1}) for each (n, G_n) of ``stream``: M = T_n - G_n symmetrised, then
+    :func:`_solve_denominator`."""
+    for n, g in stream:
+        m = (n + 1) * n_i
+        M = T[:m, :m] - g
+        M = 0.5 * (M + M.T)
+        yield n, _solve_denominator(M, n, n_i)
+
+
+def _solve_chain(ords, denoms, n_i, dt, w_lo, w_hi) -> dict:
     """Orders ``ords`` (ascending) one after the other; the roots of one seed the next.
 
-    ``stream`` yields (n, G_n) for exactly these orders, ascending.
+    ``denoms`` yields (n, denominator coefficients) for exactly these orders, ascending.
     """
     out = {}
     prev = None
     for n in progress(ords, desc="pLSCF orders", unit="order"):
-        k, g = next(stream)
+        k, a_free = next(denoms)
         if k != n:  # pragma: no cover - a programming error, not a data condition
             raise SolverError(f"plscf: internal order mismatch ({k} != {n})")
-        m = (n + 1) * n_i
-        M = T[:m, :m] - g
-        M = 0.5 * (M + M.T)
-        a_free = _solve_denominator(M, n, n_i)
         if n_i == 1:
             z = _scalar_roots(a_free[:, 0], prev)
             prev = z

@@ -146,6 +146,27 @@ def _runs(i: np.ndarray):
     return [(int(i[s]), int(i[e])) for s, e in zip(starts, ends)]
 
 
+def _aberth_sums(z: np.ndarray, idx: np.ndarray, rows: np.ndarray) -> np.ndarray:
+    """sum_{j != k} 1 / (z_k - z_j) for k in ``idx`` (``rows`` = arange(len(idx))).
+
+    The terms in single precision, summed in double: the Aberth correction p/p' / (1 - (p/p') S)
+    needs S only to a relative 1e-7 (near a root p/p' is small and S enters as (p/p')^2 S), and the
+    half-size arithmetic is measurably cheaper; in double where single precision cannot tell two
+    estimates apart.  Called inside ``np.errstate(all="ignore")`` (1 / 0 marks that case).
+    """
+    z32 = z.astype(np.complex64)
+    inv = np.subtract.outer(z32[idx], z32)
+    inv[rows, idx] = np.inf  # 1 / inf = 0: drops j == k from the sum
+    np.reciprocal(inv, out=inv)
+    s = inv.sum(axis=1, dtype=complex)
+    if np.isfinite(s).all():
+        return s
+    inv = np.subtract.outer(z[idx], z)
+    inv[rows, idx] = np.inf
+    np.reciprocal(inv, out=inv)
+    return inv.sum(axis=1)
+
+
 def scalar_roots(c: np.ndarray, prev: np.ndarray | None, *, tol: float = 1e-14, loose: float = 1e-9,
                  maxit: int = 60) -> np.ndarray:
     """Roots of z^n + c[n-1] z^(n-1) + ... + c[0] by Aberth iteration (eigenvalue fallback).
@@ -173,10 +194,7 @@ def scalar_roots(c: np.ndarray, prev: np.ndarray | None, *, tol: float = 1e-14, 
             zi = z[idx]
             m = len(idx)
             ratio = newton_ratios(W, zi, n, absz[idx] <= 1.0)
-            inv = np.subtract.outer(zi, z)
-            inv[rows[:m], idx] = np.inf  # 1 / inf = 0: drops j == k from the sum
-            np.reciprocal(inv, out=inv)
-            corr = ratio / (1 - ratio * inv.sum(axis=1))
+            corr = ratio / (1 - ratio * _aberth_sums(z, idx, rows[:m]))
             zi -= corr
             a = np.abs(corr)
             if not a.max() < np.inf:  # inf or nan

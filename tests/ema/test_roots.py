@@ -114,3 +114,26 @@ def test_distinct_equals_pairwise_distances(seed):
     d = np.abs(z[:, None] - z[None, :])
     np.fill_diagonal(d, np.inf)
     assert R._distinct(z, gap) == bool(d.min() >= gap)
+
+
+def test_aberth_sums_against_double_precision():
+    """The single-precision Aberth sums equal the double-precision sums to 1e-6 of the terms'
+    magnitudes (what the correction needs); two estimates closer than single precision resolves
+    switch to double."""
+    rng = np.random.default_rng(3)
+    z = np.exp(1j * rng.uniform(0, 2 * np.pi, 50)) * rng.uniform(0.8, 1.1, 50)
+    idx = np.array([0, 3, 7, 20, 49])
+
+    def ref(z):
+        d = z[idx][:, None] - z[None, :]
+        d[np.arange(len(idx)), idx] = np.inf
+        return np.sum(1.0 / d, axis=1), np.sum(1.0 / np.abs(d), axis=1)
+
+    got = R._aberth_sums(z, idx, np.arange(len(idx)))
+    s, scale = ref(z)  # relative to the sum of the terms' magnitudes (the sum itself may cancel)
+    assert np.max(np.abs(got - s) / scale) < 1e-6
+    z[20] = z[7] * (1 + 1e-9)  # equal in single precision
+    with np.errstate(divide="ignore", invalid="ignore"):  # as inside scalar_roots
+        got = R._aberth_sums(z, idx, np.arange(len(idx)))
+    assert np.all(np.isfinite(got))
+    np.testing.assert_allclose(got, ref(z)[0], rtol=1e-12)
