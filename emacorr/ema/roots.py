@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["companion_roots", "newton_ratios", "ratio_weights", "scalar_roots"]
+__all__ = ["companion_roots", "direct_radius", "newton_ratios", "ratio_weights", "scalar_roots"]
 
 #: block length of the blocked Horner evaluation in :func:`newton_ratios`
 HORNER_BLOCK = 16
@@ -38,10 +38,10 @@ def companion_roots(c: np.ndarray) -> np.ndarray:
 def ratio_weights(c_full: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Real coefficients of p, p', q and q' for :func:`newton_ratios`, q(w) = w^n p(1/w).
 
-    ``(Wf, Wb)``: ``Wf`` (4, n + 1), row k the coefficients of the powers 0..n of p (k = 0),
+    ``(Wf, Wb, Wp)``: ``Wf`` (4, n + 1), row k the coefficients of the powers 0..n of p (k = 0),
     p' (1), q (2) and q' (3); ``Wb`` the same blocked, (4 nb, B) with B = ``HORNER_BLOCK`` and
     nb = ceil((n + 1) / B): row 4 j + k holds the coefficients of the powers jB .. jB+B-1, zero
-    padded.
+    padded; ``Wp`` the rows of p and p' of ``Wb`` only (2 nb, B).
     """
     n = len(c_full) - 1
     B = HORNER_BLOCK
@@ -53,8 +53,9 @@ def ratio_weights(c_full: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     W[1, :n] = k * c_full[1:]
     W[2, : n + 1] = rev
     W[3, :n] = k * rev[1:]
-    blocked = np.ascontiguousarray(W.reshape(4, nb, B).transpose(1, 0, 2).reshape(nb * 4, B))
-    return np.ascontiguousarray(W[:, : n + 1]), blocked
+    blocked = W.reshape(4, nb, B).transpose(1, 0, 2)
+    return (np.ascontiguousarray(W[:, : n + 1]), np.ascontiguousarray(blocked.reshape(nb * 4, B)),
+            np.ascontiguousarray(blocked[:, :2].reshape(nb * 2, B)))
 
 
 def _powers(b: np.ndarray, k: int) -> np.ndarray:
@@ -83,17 +84,19 @@ def _real_times(W: np.ndarray, P: np.ndarray) -> np.ndarray:
 _DIRECT = 1600
 
 
-def newton_ratios(W: tuple[np.ndarray, np.ndarray], z: np.ndarray, n: int,
+def newton_ratios(W: tuple[np.ndarray, np.ndarray, np.ndarray], z: np.ndarray, n: int,
                   inside: np.ndarray | None = None) -> np.ndarray:
     """p(z) / p'(z) for the degree-``n`` polynomial whose :func:`ratio_weights` are ``W``.
 
-    Inside the unit circle (``inside``, default ``|z| <= 1``) powers of z are used directly;
-    outside, those of w = 1/z: with q(w) = w^n p(1/w), p / p' = z q / (n q - w q').  The sums are
-    blocked Horner sums: one matrix product with the powers b^0 .. b^(B-1) gives every block's
-    partial sums of (p, p', q, q'), which are then summed with the powers of b^B; for few points
-    all powers b^0 .. b^n and one product.
+    For the points ``inside`` (default ``|z| <= 1``; any radius within which the powers cannot
+    overflow, see :func:`direct_radius`) powers of z are used directly; for the others those of
+    w = 1/z: with q(w) = w^n p(1/w), p / p' = z q / (n q - w q') (the same accuracy: the
+    evaluation's condition number is that of p).  The sums are blocked Horner sums: one matrix
+    product with the powers b^0 .. b^(B-1) gives every block's partial sums of (p, p') [and
+    (q, q')], which are then summed with the powers of b^B; for few points all powers b^0 .. b^n
+    and one product.
     """
-    Wf, Wb = W
+    Wf, Wb, Wp = W
     m = len(z)
     if inside is None:
         inside = np.abs(z) <= 1.0
@@ -104,16 +107,28 @@ def newton_ratios(W: tuple[np.ndarray, np.ndarray], z: np.ndarray, n: int,
         P[0] = 1.0
         P[1:] = b
         np.cumprod(P, axis=0, out=P)
-        vd = _real_times(Wf, P)
+        vd = _real_times(Wf[:2] if all_in else Wf, P)
     else:
-        B = Wb.shape[1]
-        nb = Wb.shape[0] // 4
+        Wk = Wp if all_in else Wb
+        B = Wk.shape[1]
+        k = 2 if all_in else 4
+        nb = Wk.shape[0] // k
         pb = _powers(b, B)
-        Y = _real_times(Wb, pb).reshape(nb, 4, m)  # block partial sums
+        Y = _real_times(Wk, pb).reshape(nb, k, m)  # block partial sums
         vd = np.einsum("jkm,jm->km", Y, _powers(pb[-1] * b, nb)) if nb > 1 else Y[0]
     if all_in:
         return vd[0] / vd[1]
     return np.where(inside, vd[0] / vd[1], z * vd[2] / (n * vd[2] - b * vd[3]))
+
+
+def direct_radius(c_full: np.ndarray) -> float:
+    """A radius (at least 1) within which p(z) = sum c_full[k] z^k and p'(z) are summed in powers of
+    z without overflow: (n + 1) n max|c| r^n <= 1e250."""
+    n = len(c_full) - 1
+    big = float(np.max(np.abs(c_full))) * (n + 1) * max(n, 1)
+    if not np.isfinite(big) or big <= 0:
+        return 1.0
+    return max(1.0, 10.0 ** ((250.0 - np.log10(big)) / max(n, 1)))
 
 
 def _distinct(z: np.ndarray, gap: float) -> bool:
@@ -184,7 +199,9 @@ def scalar_roots(c: np.ndarray, prev: np.ndarray | None, *, tol: float = 1e-14, 
     k_new = n - len(prev)
     r0 = float(np.mean(np.abs(prev))) or 1.0
     z = np.concatenate([prev, r0 * np.exp(1j * (np.pi * (np.arange(k_new) + 0.5) / k_new + 0.3))])
-    W = ratio_weights(np.concatenate([c, [1.0]]))
+    c_full = np.concatenate([c, [1.0]])
+    W = ratio_weights(c_full)
+    r_in = direct_radius(c_full)  # powers of z up to this radius, of 1/z beyond
     idx = np.arange(n)
     rows = np.arange(n)
     absz = np.abs(z)
@@ -193,7 +210,7 @@ def scalar_roots(c: np.ndarray, prev: np.ndarray | None, *, tol: float = 1e-14, 
         for _ in range(maxit):
             zi = z[idx]
             m = len(idx)
-            ratio = newton_ratios(W, zi, n, absz[idx] <= 1.0)
+            ratio = newton_ratios(W, zi, n, absz[idx] <= r_in)
             corr = ratio / (1 - ratio * _aberth_sums(z, idx, rows[:m]))
             zi -= corr
             a = np.abs(corr)

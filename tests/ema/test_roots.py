@@ -23,17 +23,35 @@ def _match(a, b):
 
 @pytest.mark.parametrize("n", [3, 15, 16, 17, 100, 200])
 def test_newton_ratios_equal_polyval(n):
-    """The blocked-Horner p(z)/p'(z) (direct powers inside the unit circle, the reversed
-    polynomial outside, both in one product) equals numpy.polyval of p and of its derivative,
-    to 1e-12 relative, for points inside and outside the unit circle, mixed and all inside."""
+    """The blocked-Horner p(z)/p'(z) (direct powers for the points marked inside, the reversed
+    polynomial for the others) equals numpy.polyval of p and of its derivative, to 1e-12
+    relative, for points inside and outside the unit circle, mixed and all inside, with the
+    split at the unit circle, at direct_radius and everything reversed."""
     rng = np.random.default_rng(n)
     c_full = np.concatenate([0.3 * rng.standard_normal(n), [1.0]])
     z = np.exp(1j * rng.uniform(0, 2 * np.pi, 60)) * (1 + 0.05 * rng.standard_normal(60))
     W = R.ratio_weights(c_full)
+    r_in = R.direct_radius(c_full)
+    assert r_in > 1.05  # modest coefficients: direct powers well outside the unit circle
     for pts in (z, z[np.abs(z) <= 1], z[:1]):
         ref = np.polyval(c_full[::-1], pts) / np.polyval(np.polyder(c_full[::-1]), pts)
-        got = R.newton_ratios(W, pts, n)
-        assert np.max(np.abs(got - ref) / np.abs(ref)) < 1e-12
+        for inside in (np.abs(pts) <= 1, np.abs(pts) <= r_in, np.zeros(len(pts), bool)):
+            got = R.newton_ratios(W, pts, n, inside)
+            assert np.max(np.abs(got - ref) / np.abs(ref)) < 1e-12
+
+
+def test_direct_radius_keeps_the_powers_finite():
+    """Within direct_radius the direct sums of p and p' stay finite, for small and huge coefficients
+    (the radius is never below 1: inside the unit circle the powers do not grow)."""
+    for scale in (1.0, 1e30, 1e200):
+        c_full = np.concatenate([scale * np.ones(200), [1.0]])
+        r = R.direct_radius(c_full)
+        assert r >= 1.0
+        W = R.ratio_weights(c_full)
+        zs = r * np.exp(1j * np.linspace(0.1, 3.0, 5))
+        with np.errstate(over="raise", invalid="raise"):
+            if r > 1.0:
+                assert np.all(np.isfinite(R.newton_ratios(W, zs, 200, np.ones(5, bool))))
 
 
 @pytest.mark.parametrize("k", [1, 2, 5, 16, 17, 33])
