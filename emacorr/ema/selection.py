@@ -302,6 +302,9 @@ def _cluster_segment(f, z, l, freq_tol, damp_tol, vec_tol, bw_fraction):
             out.append(mem)
             continue
         a, b = np.searchsorted(pc, comp[mem[0]], side="left"), np.searchsorted(pc, comp[mem[0]], side="right")
+        if b - a == len(mem) * (len(mem) - 1) // 2 and np.all(pd[a:b] <= 1):
+            out.append(mem)  # every pair within 1: every average is, one cluster
+            continue
         dc = _condensed(len(mem), loc[pi[a:b]], loc[pj[a:b]], pd[a:b])
         labels = _flat_clusters(linkage(dc, method="average"), 1.0)
         ls = np.argsort(labels, kind="stable")
