@@ -103,7 +103,7 @@ def reconstruction_error(measured: FRFSet, synthesised: np.ndarray) -> Reconstru
     s = np.asarray(synthesised)
     if s.shape != h.shape:
         raise DimensionError(f"reconstruction_error: synthesised shape {s.shape}, measured {h.shape}")
-    num2, den2 = _sq_norms(h - s), _sq_norms(h)
+    num2, den2 = _sq_norms_of_difference(h, s), _sq_norms(h)
     num, den = np.sqrt(num2), np.sqrt(den2)
     per = np.where(den > 0, num / np.where(den > 0, den, 1), 0.0)
     tot = float(np.sqrt(np.sum(num2)) / max(np.sqrt(np.sum(den2)), np.finfo(float).tiny))
@@ -117,3 +117,14 @@ def _sq_norms(x: np.ndarray) -> np.ndarray:
     if np.iscomplexobj(x):
         x = x.view(x.real.dtype)
     return np.einsum("...k,...k->...", x, x)
+
+
+def _sq_norms_of_difference(h: np.ndarray, s: np.ndarray, rows: int = 16) -> np.ndarray:
+    """:func:`_sq_norms` of ``h - s``, a few rows at a time (a small temporary that stays in cache,
+    instead of one the size of the data)."""
+    hf = h.reshape(-1, h.shape[-1])
+    sf = s.reshape(-1, s.shape[-1])
+    out = np.empty(len(hf))
+    for a in range(0, len(hf), rows):
+        out[a : a + rows] = _sq_norms(hf[a : a + rows] - sf[a : a + rows])
+    return out.reshape(h.shape[:-1])
