@@ -90,17 +90,21 @@ def stabilize(
     sd = np.zeros(len(pole), bool)
     sv = np.zeros(len(pole), bool)
     starts = np.concatenate([[0], np.cumsum([len(p) for p in poles.poles])])
+    # per pole with a previous solved order: the index (into the flat arrays) of the pole of that
+    # order nearest in frequency; then the three tests for all those poles at once
+    cur, near = [], []
     for k in range(1, len(poles.orders)):
         a0, a1 = starts[k - 1], starts[k]
         b0, b1 = starts[k], starts[k + 1]
         if a1 == a0 or b1 == b0:
             continue
-        fp, zp, lp = fr[a0:a1], zeta[a0:a1], part[a0:a1]
-        fc = fr[b0:b1]
-        j = np.argmin(np.abs(fc[:, None] - fp[None, :]), axis=1)
-        sf[b0:b1] = np.abs(fc - fp[j]) <= freq_tol * fp[j]
-        sd[b0:b1] = np.abs(zeta[b0:b1] - zp[j]) <= damp_tol * np.abs(zp[j])
-        sv[b0:b1] = (1 - _vec_mac(part[b0:b1], lp[j])) <= vec_tol
+        cur.append(np.arange(b0, b1))
+        near.append(a0 + np.argmin(np.abs(fr[b0:b1, None] - fr[None, a0:a1]), axis=1))
+    if cur:
+        i, j = np.concatenate(cur), np.concatenate(near)
+        sf[i] = np.abs(fr[i] - fr[j]) <= freq_tol * fr[j]
+        sd[i] = np.abs(zeta[i] - zeta[j]) <= damp_tol * np.abs(zeta[j])
+        sv[i] = (1 - _vec_mac(part[i], part[j])) <= vec_tol
     status = np.full(len(pole), "o", dtype="<U1")
     status[sf] = "f"
     status[sf & sd] = "d"
