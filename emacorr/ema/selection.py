@@ -161,6 +161,34 @@ def _median(x: np.ndarray) -> float:
     return float(s[h]) if len(s) % 2 else float((s[h - 1] + s[h]) / 2)
 
 
+def _group_layout(groups):
+    """(label, members concatenated, start, size) of a list of index arrays."""
+    size = np.array([len(g) for g in groups], dtype=np.int64)
+    start = np.cumsum(size) - size
+    return np.repeat(np.arange(len(groups)), size), np.concatenate(groups), start, size
+
+
+def _group_medians(lab, x, start, size):
+    """Per group the median of ``x`` (values already gathered in group order, labels ``lab``):
+    the values :func:`_median` gives, for all groups at once."""
+    xs = x[np.lexsort((x, lab))]
+    h = start + size // 2
+    return np.where(size % 2 == 1, xs[h], (xs[h - 1] + xs[h]) / 2)
+
+
+def _group_stats(groups, f, z, l):
+    """Median frequency and damping of each group and the participation vector of its member
+    nearest to the median frequency (the first such member), as in ``stats`` of
+    :func:`_merge_split_clusters`, for all groups at once."""
+    lab, mem, start, size = _group_layout(groups)
+    fg = f[mem]
+    fm = _group_medians(lab, fg, start, size)
+    zm = _group_medians(lab, z[mem], start, size)
+    pos = np.arange(len(mem)) - np.repeat(start, size)
+    first = np.lexsort((pos, np.abs(fg - fm[lab]), lab))[start]
+    return fm, zm, l[mem[first]]
+
+
 def _merge_split_clusters(groups, f, z, l, o, freq_tol, vec_tol, bw_fraction, max_overlap=0.2):
     """Join clusters of one mode that damping scatter split apart (see the module doc).
 
@@ -180,10 +208,7 @@ def _merge_split_clusters(groups, f, z, l, o, freq_tol, vec_tol, bw_fraction, ma
         fm = _median(f[g])
         return fm, _median(z[g]), l[g[np.argmin(np.abs(f[g] - fm))]]
 
-    st = [stats(g) for g in big]
-    fm = np.array([x[0] for x in st])
-    zm = np.array([x[1] for x in st])
-    lm = np.array([x[2] for x in st])
+    fm, zm, lm = _group_stats(big, f, z, l)
     orders = [set(o[g].tolist()) for g in big]
     # D[a, b] (a < b, slots of ``big``; a merged cluster keeps the lower slot, the other is dead):
     # the distance, inf below the diagonal and for dead slots
@@ -412,15 +437,25 @@ def select_poles(
                                                                  bw_fraction)]
     clusters.sort(key=lambda g: int(g[0]))
     groups = _merge_split_clusters(clusters, f, z, l, o, freq_tol, vec_tol, bw_fraction)
+    # per group: number of distinct orders and the lowest (the onset), medians of f and zeta
+    lab, allmem, start, size = _group_layout(groups)
+    og = o[allmem]
+    srt = np.lexsort((og, lab))
+    os_, ls_ = og[srt], lab[srt]
+    new_order = np.ones(len(os_), bool)
+    new_order[1:] = (os_[1:] != os_[:-1]) | (ls_[1:] != ls_[:-1])
+    n_distinct = np.bincount(ls_[new_order], minlength=len(groups))
+    onsets = os_[start]
+    f_med = _group_medians(lab, f[allmem], start, size)
+    z_med = _group_medians(lab, z[allmem], start, size)
     cols, rejected, n_noise = [], [], 0
-    for mem in groups:
-        ords = np.unique(o[mem])
-        n_sup = len(ords)
+    for gi, mem in enumerate(groups):
+        n_sup = int(n_distinct[gi])
         if n_sup < max(3, min_orders // 2):
             n_noise += len(mem)
             continue
-        fm, zm = _median(f[mem]), _median(z[mem])
-        onset = int(ords[0])
+        fm, zm = float(f_med[gi]), float(z_med[gi])
+        onset = int(onsets[gi])
         n_possible = len(orders_all) - int(np.searchsorted(orders_all, onset))  # orders >= onset
         share = n_sup / max(n_possible, 1)
 

@@ -128,3 +128,17 @@ def test_merge_split_clusters_equals_the_plain_loop(seed):
     ref = _merge_reference(groups, f, z, l, o, 0.002, 0.05, 0.2)
     assert [g.tolist() for g in got] == [g.tolist() for g in ref]
     assert len(got) < len(groups)  # something was merged
+
+
+def test_group_stats_equal_the_per_group_values():
+    """Medians of frequency and damping and the representative participation vector of many groups
+    at once equal numpy.median per group and the first member nearest to the median frequency."""
+    f, z, l, _o = _poles(2)
+    rng = np.random.default_rng(1)
+    perm = rng.permutation(len(f))
+    groups = [np.sort(g) for g in np.array_split(perm, 37)] + [np.array([5]), np.array([7, 3])]
+    groups[0] = np.concatenate([groups[0], groups[0][:2]])  # repeated values: ties in the median sort
+    fm, zm, lm = S._group_stats(groups, f, z, l)
+    for k, g in enumerate(groups):
+        assert fm[k] == np.median(f[g]) and zm[k] == np.median(z[g])
+        np.testing.assert_array_equal(lm[k], l[g[np.argmin(np.abs(f[g] - np.median(f[g])))]])
