@@ -22,10 +22,11 @@ lower order is a leading sub-block of a running sum of rank-``n_o`` updates
 ``Q_r^T Q_r`` with ``Q = L^-1 S``: one triangular solve and one symmetric
 rank-n_o update (BLAS syrk) per row for all outputs and all orders (no loop
 over outputs).  Two worker threads share the outputs; each hands over an
-order's Gram block as soon as its rows are done, so the per-order solves
-overlap the BLAS work.  With one reference the per-order roots come from
-Aberth iteration seeded by the previous order (companion eigenvalues as
-fallback; :mod:`.roots`).
+order's Gram block as soon as its rows are done; a third sums the halves and
+solves the order's denominator, and the calling thread finds its poles, so the
+per-order work overlaps the BLAS work.  With one reference the per-order roots
+come from Aberth iteration seeded by the previous order (companion eigenvalues
+as fallback; :mod:`.roots`).
 
 The highest denominator coefficient is constrained to the identity; the
 remaining ones come from a symmetric solve (never an explicit inverse).  The
