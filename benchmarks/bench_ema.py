@@ -86,15 +86,16 @@ def select_from_poles(orders, poles_per_order, participation_per_order, lo, hi):
     return sel.frequency_hz, sel.damping_ratio, st.n_stable
 
 
-def run_emacorr_fit(frf, repeat: int):
-    """The whole ``fit`` (poles, stabilization, selection, LSFD, quality) at the same degrees."""
+def run_emacorr_fit(frf, repeat: int, **options):
+    """The whole ``fit`` (poles, stabilization, selection, refinement, LSFD, quality) at the same
+    degrees; ``options`` passed to ``fit`` (``refine=False``: without the pole refinement)."""
     from emacorr.ema import fit
 
     lo, hi = float(frf.frequency_hz[1]), float(frf.frequency_hz[-1])
     times, cpus = [], []
     for _ in range(repeat):
         c0, t0 = time.process_time(), time.perf_counter()
-        r = fit(frf, band_hz=(lo, hi), max_order=DEGREES[-1], min_order=DEGREES[0], order_step=2)
+        r = fit(frf, band_hz=(lo, hi), max_order=DEGREES[-1], min_order=DEGREES[0], order_step=2, **options)
         times.append(time.perf_counter() - t0)
         cpus.append(time.process_time() - c0)
     return min(times), min(cpus), r
@@ -208,8 +209,11 @@ def main() -> int:
     em_f, em_z, em_stable = select_from_poles(pe.orders, pe.poles, pe.participation, lo, hi)
     rows = [("emacorr plscf", t_em, cpu_em, em_f, em_z, em_stable)]
     t_fit, cpu_fit, r_fit = run_emacorr_fit(frf, args.repeat)
-    fit_row = ("emacorr full `fit` (poles, stabilization, selection, LSFD)", t_fit, cpu_fit, r_fit.modes.frequency_hz,
-               r_fit.modes.damping_ratio, r_fit.stabilization.n_stable)
+    fit_row = ("emacorr full `fit` (poles, stabilization, selection, refinement, LSFD)", t_fit, cpu_fit,
+               r_fit.modes.frequency_hz, r_fit.modes.damping_ratio, r_fit.stabilization.n_stable)
+    t_nr, cpu_nr, r_nr = run_emacorr_fit(frf, args.repeat, refine=False)
+    fit_nr_row = ("emacorr `fit(refine=False)` (the same without the pole refinement)", t_nr, cpu_nr,
+                  r_nr.modes.frequency_hz, r_nr.modes.damping_ratio, r_nr.stabilization.n_stable)
     peer_version = "not run"
     peer_settings = [] if args.skip_peer else [1] + ([None] if args.peer_default_threads else [])
     for threads in peer_settings:
@@ -238,8 +242,8 @@ def main() -> int:
         "100 model orders); wall time of the pole estimation only, best of the repeats. sdypy-EMA runs in its own "
         "venv (`benchmarks/.cache/sdypy-venv`, from PyPI) in a subprocess on the same data in the same run. Both "
         "pole sets go through the same emacorr stabilization (1 % / 5 % / 2 %) and automatic clustering; the "
-        "'full fit' row is the whole `emacorr.ema.fit` (pLSCF, stabilization, selection, LSFD, quality) at the "
-        "same degrees; "
+        "'full fit' row is the whole `emacorr.ema.fit` (pLSCF, stabilization, selection, pole refinement, LSFD, "
+        "quality) at the same degrees, the next row the same with `refine=False`; "
         "'modes found' counts selected modes within 0.5 % of a true frequency. emacorr runs its Gram work on two "
         "worker threads (one per half of the outputs, one OpenBLAS thread each, see `emacorr/_blas.py`) while the "
         "calling thread solves the orders as their blocks arrive; 'CPU s' is the process CPU time of the same "
@@ -255,7 +259,7 @@ def main() -> int:
         "| tool | time s | CPU s | stable poles | modes selected | true modes found (of 14) | spurious |",
         "|---|---:|---:|---:|---:|---:|---:|",
     ]
-    for name, t, cpu, f, _z, nst in rows[:1] + [fit_row] + rows[1:]:
+    for name, t, cpu, f, _z, nst in rows[:1] + [fit_row, fit_nr_row] + rows[1:]:
         found = _match(f, TRUE_HZ)
         spurious = int(sum(not np.any(np.abs(TRUE_HZ - x) <= 0.005 * x) for x in f))
         lines.append(f"| {name} | {t:.3f} | {cpu:.3f} | {nst} | {len(f)} | {found} | {spurious} |")
@@ -264,7 +268,8 @@ def main() -> int:
         lines += ["", f"Speed-up emacorr / sdypy-EMA (its fastest setting): **{best_peer / rows[0][1]:.1f}x** "
                   f"wall time, {rows[1][2] / rows[0][2]:.1f}x CPU time (target >= 10x).",
                   f"Full emacorr `fit` against sdypy-EMA's pole estimation alone: **{best_peer / t_fit:.1f}x** wall "
-                  f"time, {rows[1][2] / cpu_fit:.1f}x CPU time (issue #10 target >= 20x)."]
+                  f"time, {rows[1][2] / cpu_fit:.1f}x CPU time (issue #10 target >= 20x); without the pole "
+                  f"refinement {best_peer / t_nr:.1f}x wall, {rows[1][2] / cpu_nr:.1f}x CPU."]
         fe, fp = rows[0][3], rows[1][3]
         common = [(a, fp[np.argmin(np.abs(fp - a))]) for a in fe if len(fp)]
         if common:
