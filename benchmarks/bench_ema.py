@@ -87,8 +87,9 @@ def select_from_poles(orders, poles_per_order, participation_per_order, lo, hi):
 
 
 def run_emacorr_fit(frf, repeat: int, **options):
-    """The whole ``fit`` (poles, stabilization, selection, refinement, LSFD, quality) at the same
-    degrees; ``options`` passed to ``fit`` (``refine=False``: without the pole refinement)."""
+    """The whole ``fit`` (poles, stabilization, selection, LSFD, quality; refinement as ``options`` say)
+    at the same degrees; ``options`` passed to ``fit`` (``refine=True``: with the pole refinement, which
+    the default ``"auto"`` leaves out for these 348 FRFs)."""
     from emacorr.ema import fit
 
     lo, hi = float(frf.frequency_hz[1]), float(frf.frequency_hz[-1])
@@ -209,10 +210,11 @@ def main() -> int:
     em_f, em_z, em_stable = select_from_poles(pe.orders, pe.poles, pe.participation, lo, hi)
     rows = [("emacorr plscf", t_em, cpu_em, em_f, em_z, em_stable)]
     t_fit, cpu_fit, r_fit = run_emacorr_fit(frf, args.repeat)
-    fit_row = ("emacorr full `fit` (poles, stabilization, selection, refinement, LSFD)", t_fit, cpu_fit,
+    fit_row = ("emacorr full `fit`, default options (poles, stabilization, selection, LSFD; refine='auto': "
+               "not for 348 FRFs)", t_fit, cpu_fit,
                r_fit.modes.frequency_hz, r_fit.modes.damping_ratio, r_fit.stabilization.n_stable)
-    t_nr, cpu_nr, r_nr = run_emacorr_fit(frf, args.repeat, refine=False)
-    fit_nr_row = ("emacorr `fit(refine=False)` (the same without the pole refinement)", t_nr, cpu_nr,
+    t_nr, cpu_nr, r_nr = run_emacorr_fit(frf, args.repeat, refine=True)
+    fit_nr_row = ("emacorr `fit(refine=True)` (the same with the pole refinement forced)", t_nr, cpu_nr,
                   r_nr.modes.frequency_hz, r_nr.modes.damping_ratio, r_nr.stabilization.n_stable)
     peer_version = "not run"
     peer_settings = [] if args.skip_peer else [1] + ([None] if args.peer_default_threads else [])
@@ -242,8 +244,9 @@ def main() -> int:
         "100 model orders); wall time of the pole estimation only, best of the repeats. sdypy-EMA runs in its own "
         "venv (`benchmarks/.cache/sdypy-venv`, from PyPI) in a subprocess on the same data in the same run. Both "
         "pole sets go through the same emacorr stabilization (1 % / 5 % / 2 %) and automatic clustering; the "
-        "'full fit' row is the whole `emacorr.ema.fit` (pLSCF, stabilization, selection, pole refinement, LSFD, "
-        "quality) at the same degrees, the next row the same with `refine=False`; "
+        "'full fit' row is the whole `emacorr.ema.fit` with its default options (pLSCF, stabilization, selection, "
+        "LSFD, quality; the pole refinement is automatic only up to 64 FRFs) at the same degrees, the next row "
+        "the same with the refinement forced (`refine=True`); "
         "'modes found' counts selected modes within 0.5 % of a true frequency. emacorr runs its Gram work on two "
         "worker threads (one per half of the outputs, one OpenBLAS thread each, see `emacorr/_blas.py`) while the "
         "calling thread solves the orders as their blocks arrive; 'CPU s' is the process CPU time of the same "
@@ -268,8 +271,8 @@ def main() -> int:
         lines += ["", f"Speed-up emacorr / sdypy-EMA (its fastest setting): **{best_peer / rows[0][1]:.1f}x** "
                   f"wall time, {rows[1][2] / rows[0][2]:.1f}x CPU time (target >= 10x).",
                   f"Full emacorr `fit` against sdypy-EMA's pole estimation alone: **{best_peer / t_fit:.1f}x** wall "
-                  f"time, {rows[1][2] / cpu_fit:.1f}x CPU time (issue #10 target >= 20x); without the pole "
-                  f"refinement {best_peer / t_nr:.1f}x wall, {rows[1][2] / cpu_nr:.1f}x CPU."]
+                  f"time, {rows[1][2] / cpu_fit:.1f}x CPU time (issue #10 target >= 20x); with the pole "
+                  f"refinement forced {best_peer / t_nr:.1f}x wall, {rows[1][2] / cpu_nr:.1f}x CPU."]
         fe, fp = rows[0][3], rows[1][3]
         common = [(a, fp[np.argmin(np.abs(fp - a))]) for a in fe if len(fp)]
         if common:

@@ -18,8 +18,9 @@ given; with ``--complex-shapes`` the complex shapes instead (UFF 55 complex), fo
      "reason", "detail"}, ...], "warnings": [...], "written": [paths]}
 
 Without ``--max-order`` the orders are chosen from the data (one stderr line says which and why).
-The selected poles are then refined on the FRF lines around each mode (``emacorr.ema.refine``;
-``--no-refine`` keeps the stabilization diagram's poles; ``--modes`` never refines).
+The selected poles of a set of at most 64 FRFs are then refined on the FRF lines around each mode
+(``emacorr.ema.refine``; ``--refine`` for any set, ``--no-refine`` keeps the stabilization
+diagram's poles; ``--modes`` never refines).
 
 Every file written is listed on stderr (``emacorr: wrote PATH (SIZE)``) and in ``"written"``.
 """
@@ -58,9 +59,11 @@ def add_parser(subparsers) -> None:
     p.add_argument("--freq-tol", type=float, default=0.01, help="stability tolerance in frequency (default 0.01)")
     p.add_argument("--damp-tol", type=float, default=0.05, help="stability tolerance in damping (default 0.05)")
     p.add_argument("--vec-tol", type=float, default=0.02, help="stability tolerance 1-MAC of participation (0.02)")
-    p.add_argument("--no-refine", action="store_true",
-                   help="keep the poles of the stabilization diagram (default: refine each pole on the FRF lines "
-                        "around its mode, docs/ema.md)")
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--refine", action="store_true",
+                   help="refine each pole on the FRF lines around its mode whatever the number of FRFs (default: "
+                        "only for sets of at most 64 FRFs, docs/ema.md)")
+    g.add_argument("--no-refine", action="store_true", help="keep the poles of the stabilization diagram")
     p.add_argument("--out", default=None, metavar="FILE", help="write modes as UFF 55 (.uff/.unv) or CSV")
     p.add_argument("--complex-shapes", action="store_true",
                    help="--out writes the complex shapes (UFF 55 complex) instead of their real normal-mode approximation")
@@ -124,7 +127,7 @@ def run(args) -> int:
             freq_tol=args.freq_tol,
             damp_tol=args.damp_tol,
             vec_tol=args.vec_tol,
-            refine=not getattr(args, "no_refine", False),
+            refine=True if getattr(args, "refine", False) else False if getattr(args, "no_refine", False) else "auto",
         )
     except BaseException:
         if created:  # a failed fit leaves no empty --plot folder of its own making

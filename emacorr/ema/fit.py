@@ -299,6 +299,14 @@ def _no_mode_note(rejected, lo: float, hi: float, n_max: int = 4) -> str:
             f"Widen the band (away from the data edge) or set --max-order / --modes")
 
 
+#: refine="auto" refines the poles of sets of at most this many FRFs.  With many FRFs pLSCF's poles
+#: rest on all of them and the refinement moves them by less than the noise (virtual housing test,
+#: 348 FRFs: weighted misfit 0.4-2.5 % lower, the 13 well-separated modes unchanged within 0.01 %;
+#: bench_ema's 348 FRFs: 4e-6 -> 2e-6 frequency error) at about a third of the fit's time; with one
+#: or a few FRFs the equation-error bias is what moves the poles with the band (the real plate:
+#: 0.3 % -> 0.06 % across eight bands), and with tens the refined shapes expose split and
+#: computational poles to the MPC test (a 5 % damped 9-FRF synthetic: 7 modes -> the true 5)
+AUTO_REFINE_MAX_FRFS = 64
 #: fewest lines a band must hold to be fitted (the lowest orders need a few lines per unknown)
 MIN_LINES = 8
 #: refinement only where the modal model fits the fitted band to at least this weighted misfit
@@ -352,7 +360,7 @@ def fit(
     min_mpc: float = 0.6,
     min_share: float = 0.5,
     coherence_weights: bool = True,
-    refine: bool = True,
+    refine: bool | str = "auto",
 ) -> FitResult:
     """Identify the modes of ``frf`` in ``band_hz``.
 
@@ -364,9 +372,14 @@ def fit(
     stable (``freq_tol``, ``damp_tol``, ``vec_tol`` against the previous order), then selected
     automatically by clustering (:func:`.select_poles`, options ``select_kw``), or manually
     near the frequencies ``modes_hz``; automatically selected poles are refined on the lines
-    around each mode (``refine``, :mod:`.refine`); LSFD gives shapes and residuals.
+    around each mode (``refine``: ``"auto"`` for sets of at most ``AUTO_REFINE_MAX_FRFS`` FRFs,
+    ``True`` always, ``False`` never; :mod:`.refine`); LSFD gives shapes and residuals.
     """
     t0 = time.perf_counter()
+    if refine not in (True, False, "auto"):
+        raise ParameterError(f"fit refine: expected True, False or 'auto', found {refine!r}")
+    if refine == "auto":
+        refine = frf.shape[0] * frf.shape[1] <= AUTO_REFINE_MAX_FRFS
     if band_hz is None:
         band_hz = (float(frf.frequency_hz[0]), float(frf.frequency_hz[-1]))
     lo, hi = (float(x) for x in band_hz)

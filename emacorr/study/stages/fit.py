@@ -21,8 +21,8 @@ FIT = (
     Option("freq_tol", "float", 0.01, "", "stability tolerance in frequency (relative)", lo=0.0, lo_open=True),
     Option("damp_tol", "float", 0.05, "", "stability tolerance in damping (relative)", lo=0.0, lo_open=True),
     Option("vec_tol", "float", 0.02, "", "stability tolerance 1 - MAC of the participation vectors", lo=0.0, lo_open=True),
-    Option("refine", "bool", True, "", "refine the selected poles on the FRF lines around each mode (emacorr fit "
-           "--no-refine turns it off)"),
+    Option("refine", "str", "auto", "", "refine the selected poles on the FRF lines around each mode: auto (sets of "
+           "at most 64 FRFs), on, off", choices=("auto", "on", "off")),
 )
 
 #: the fit's advice names emacorr fit's options; in a study they are the [fit] keys
@@ -74,7 +74,7 @@ def run(ctx) -> dict:
         warnings.simplefilter("always", EmacorrWarning)
         r = fit(frf, band_hz=o["band_hz"], max_order=o["max_order"], min_order=o["min_order"],
                 order_step=o["order_step"], modes_hz=o["modes_hz"], freq_tol=o["freq_tol"], damp_tol=o["damp_tol"],
-                vec_tol=o["vec_tol"], refine=o["refine"])
+                vec_tol=o["vec_tol"], refine={"auto": "auto", "on": True, "off": False}[o["refine"]])
     for w in caught:  # re-issued outside the block, with the study's option names
         msg = _in_study_words(str(w.message)) if issubclass(w.category, EmacorrWarning) else w.message
         warnings.warn(msg, w.category, stacklevel=2)
