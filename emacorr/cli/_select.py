@@ -100,6 +100,12 @@ def _reference(args, fe):
                              f"numbers its modes from 1); the first {n} reference modes "
                              f"({modes.frequency_hz[:3].round(1).tolist()} ... Hz) are not the --fe file's "
                              f"({fe.frequency_hz[:3].round(1).tolist()} ... Hz)")
+    # mode numbers checked before the (long) reference sweep
+    for opt, text in (("--modes", getattr(args, "modes", None)), ("--compare-modes", getattr(args, "compare_modes", None))):
+        bad = [m for m in (_numbers(text, opt) if text else []) if m > len(modes)]
+        if bad:
+            raise ParameterError(f"{opt}: {bad} are not modes of the reference casing (FE modes 1-{len(modes)}, "
+                                 f"0-{band:.0f} Hz)")
     return modal_contributions(spec, modes=modes, housing=hcfg, speeds_rpm=speeds, orders=(1, 2), options=opts,
                                workers=workers)
 

@@ -133,6 +133,12 @@ def run_ups(msys: LinearSystem, ramps, *, min_steps_per_mesh_cycle: int = 40, sa
                              "reduce it again with this version of model.reduce")
     if isinstance(record_every, bool) or not isinstance(record_every, (int, np.integer)) or record_every < 1:
         raise ParameterError(f"record_every: expected an integer >= 1, found {record_every!r}")
+    # (outside review: safety 5 took five times the stable RK4 step and returned 1e55 m/s^2 silently)
+    if not (isinstance(safety, (int, float, np.floating)) and np.isfinite(safety) and 0 < safety <= 1):
+        raise ParameterError(f"safety: expected a fraction of the RK4 stability limit in (0, 1], found {safety!r}")
+    if (isinstance(min_steps_per_mesh_cycle, bool) or not isinstance(min_steps_per_mesh_cycle, (int, np.integer))
+            or min_steps_per_mesh_cycle < 1):
+        raise ParameterError(f"min_steps_per_mesh_cycle: expected an integer >= 1, found {min_steps_per_mesh_cycle!r}")
     if dt_s is None or np.ndim(dt_s) == 0:
         dts = [dt_s] * len(rs)
     else:
@@ -166,6 +172,11 @@ def _run_ups(msys, rs, nmin, safety, dts, every):
     lam = dict(zip(speeds, speed_eigenvalues(msys, speeds)))
     dt = np.array([_ramp_step(msys, r, nmin, safety, d, [lam[max(r.rpm_start, r.rpm_end)], lam[min(r.rpm_start, r.rpm_end)]])
                    for r, d in zip(rs, dts)])
+    short = [(r, d) for r, d in zip(rs, dt) if r.duration_s < 2 * d]
+    if short:
+        r, d = short[0]
+        raise ParameterError(f"duration_s: {r.duration_s:g} s is shorter than two time steps ({d:.3g} s each) of the "
+                             f"ramp {r.rpm_start:g} -> {r.rpm_end:g} rpm; expected a longer ramp")
     w0 = np.array([2 * np.pi * r.rpm_start / 60 for r in rs])
     alpha = np.array([2 * np.pi * (r.rpm_end - r.rpm_start) / 60 / r.duration_s for r in rs])
     n_steps = np.array([int(math.ceil(r.duration_s / d)) for r, d in zip(rs, dt)])

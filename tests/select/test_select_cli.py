@@ -52,3 +52,16 @@ def test_select_cli_writes_uff55(tmp_path, capsys):
                "--out", str(tmp_path / "x.uff"), "--rule", "modes", "--modes", "1,x"])
     assert rc == 2 and "--modes: expected comma-separated FE mode numbers" in capsys.readouterr().err
     assert not (tmp_path / "x.uff").exists()
+
+
+def test_mode_numbers_beyond_the_reference_are_refused_before_the_sweep(tmp_path, capsys):
+    """Outside review: `--rule modes --modes 1,99` ran the reference sweep for minutes before the
+    numbers were checked.  The reference casing's modes are known once its band is solved (the
+    default rig: 0 to the automatic band); 99 lies beyond them and is refused then, naming the option."""
+    test = str(__import__("pathlib").Path(__file__).resolve().parents[2] / "measurements" / "data"
+               / "housing_asbuilt_modes.uff")
+    rc = main(["select", "--test", test, "--fe", "housing", "--out", str(tmp_path / "x.uff"), "--rule", "modes",
+               "--modes", "1,999", "--speeds", "1500", "--revolutions", "1"])
+    err = capsys.readouterr().err
+    assert rc == 2 and "--modes: [999] are not modes of the reference casing" in err, err
+    assert not (tmp_path / "x.uff").exists()

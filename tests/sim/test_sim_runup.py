@@ -296,3 +296,18 @@ def test_static_load_map_of_the_residual_reproduces_its_1x_load_maps():
     for fam, P in enumerate((ps.P_bow_c, ps.P_bow_s, ps.P_imb_c, ps.P_imb_s)):
         np.testing.assert_allclose(R.load_delta @ P.T, R.forcing["delta"][fam], rtol=1e-9,
                                    atol=1e-12 * np.abs(R.forcing["delta"]).max())
+
+
+@pytest.mark.parametrize("kw, msg", [({"safety": 5.0}, "safety: expected a fraction"),
+                                     ({"safety": -1.0}, "safety: expected a fraction"),
+                                     ({"min_steps_per_mesh_cycle": 0}, "min_steps_per_mesh_cycle: expected an integer"),
+                                     ({"duration_s": 1e-7}, "shorter than two time steps")])
+def test_run_up_step_options_are_checked(kw, msg):
+    """Outside review: safety=5 took five times the stable RK4 step and returned 1e55 m/s^2 without
+    a word; safety=-1 and min_steps_per_mesh_cycle=0 raised numpy/zero-division errors; a ramp shorter
+    than a step returned one sample."""
+    ms = reduce(assemble(two_shaft(n_nodes=5)), 8000.0)
+    args = {"duration_s": 0.01, **kw}
+    T = args.pop("duration_s")
+    with pytest.raises(ParameterError, match=msg):
+        run_up(ms, 1400.0, 1600.0, T, **args)
