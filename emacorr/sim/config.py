@@ -29,11 +29,11 @@ from ..dofs import Dofs
 from ..errors import EmacorrError, EmacorrFileError, ParameterError
 from .bearings import Bearing
 from .casing import CasingModel, casing_from_modes, rigid_casing, synthetic_casing
-from .model import Bow, Drive, GearboxConfig, Imbalance, MeshSpec
+from .model import DEFAULT_ROTOR_CUTOFF_HZ, Bow, Drive, GearboxConfig, Imbalance, MeshSpec
 from .rotor import Disk, Shaft
 from .simulate import RunOptions
 
-__all__ = ["RigSpec", "build_rig", "casing_band_hz", "default_rig_path", "load_rig", "mesh_orders_of", "parse_speeds"]
+__all__ = ["BAND_MARGIN", "RigSpec", "build_rig", "casing_band_hz", "default_rig_path", "load_rig", "mesh_orders_of", "parse_speeds"]
 
 
 def default_rig_path() -> Path:
@@ -127,7 +127,7 @@ def load_rig(path: str | Path | None = None) -> RigSpec:
         opts = RunOptions(**kw)
     except ParameterError as exc:
         raise ParameterError(f"{src}: run.{exc}") from None
-    cut = run.get("rotor_mode_cutoff_hz", 8000.0)
+    cut = run.get("rotor_mode_cutoff_hz", DEFAULT_ROTOR_CUTOFF_HZ)
     if cut is not None and not (isinstance(cut, (int, float)) and cut > 0):
         raise ParameterError(f"{src}: run.rotor_mode_cutoff_hz: expected a frequency > 0 Hz, found {cut!r}")
     workers = run.get("workers", 2)
@@ -338,11 +338,17 @@ def mesh_orders_of(raw: dict) -> list[float]:
     return [z1 * ratio.get(str(m.get("driver")), 1.0) for m, (z1, _) in zip(meshes, teeth)]
 
 
+BAND_MARGIN = 1.5
+"""Default ``[casing] band_margin`` of the "auto" band (see :func:`casing_band_hz`)."""
+
+
 def casing_band_hz(spec: RigSpec, speeds_rpm=None) -> float:
     """Upper end of the FE casing band: ``[casing] f_hi_hz`` when a number; ``"auto"`` (the default):
     ``band_margin`` x the highest excited frequency, ``band_harmonics`` (default 2) x the highest
-    mesh order x the highest speed / 60 (default margin 1.25: the modes just above the band are
-    then at least 1.25 x the highest line, where the residual flexibility represents them), and never
+    mesh order x the highest speed / 60 (default margin :data:`BAND_MARGIN` = 1.5: the modes just
+    above the band are then at least 1.5 x the highest line, where the residual flexibility
+    represents them; 1.25 left the NASA rig's mesh lines up to 21 % off the converged reference,
+    tests/sim/test_sim_convergence.py and docs/sim.md "Convergence"), and never
     below ``band_min_hz`` (default 3000 Hz, the paper's 0-3 kHz FE set), so a low-speed run keeps the
     housing's first modes.  With "auto" the band follows the highest speed of the list: results at one
     speed then depend on the list only through the casing modes kept (the residual flexibility holds
@@ -356,7 +362,7 @@ def casing_band_hz(spec: RigSpec, speeds_rpm=None) -> float:
     k = c.get("band_harmonics", 2)
     if isinstance(k, bool) or not isinstance(k, int) or k < 1:
         raise ParameterError(f"{where}.band_harmonics: expected an integer >= 1, found {k!r}")
-    margin = _float(c, "band_margin", where, 1.25)
+    margin = _float(c, "band_margin", where, BAND_MARGIN)
     if not margin >= 1.0:
         raise ParameterError(f"{where}.band_margin: expected >= 1, found {margin:g}")
     floor = _float(c, "band_min_hz", where, 3000.0)

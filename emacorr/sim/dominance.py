@@ -40,6 +40,7 @@ import numpy as np
 
 from .. import _validate as v
 from ..errors import ParameterError
+from .model import DEFAULT_ROTOR_CUTOFF_HZ
 from .orders import OrderAmplitudes
 
 __all__ = ["ModalContributions", "SetReport", "config_contributions", "dominance", "dominance_db", "explain", "modal_contributions", "set_report",
@@ -340,7 +341,8 @@ def modal_contributions(spec=None, *, modes=None, housing=None, speeds_rpm=None,
                                 dask_address=dask_address, modes=modes)
 
 
-def config_contributions(cfg, speeds_rpm, options, *, orders=(1, 2), rotor_mode_cutoff_hz=8000.0, workers: int = 2,
+def config_contributions(cfg, speeds_rpm, options, *, orders=(1, 2), rotor_mode_cutoff_hz=DEFAULT_ROTOR_CUTOFF_HZ,
+                         workers: int = 2,
                          dask_address=None, fe_mode=None, modes=None) -> ModalContributions:
     """:func:`modal_contributions` of a ready :class:`~emacorr.sim.model.GearboxConfig` (its casing as
     the reference; residual flexibility if the casing has it).  ``fe_mode``: 1-based FE numbers of

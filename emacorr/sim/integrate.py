@@ -17,7 +17,7 @@ Step choice (documented in docs/sim.md): ``N`` is the smallest integer that
    (safety 0.9) on the slowest speed of the batch, where dt is longest.
 
 Stability is not accuracy: modes near omega dt = 2.5 are integrated stably but with strong
-numerical damping and phase error.  The rotor cutoff (default 8 kHz) keeps only modes
+numerical damping and phase error.  The rotor cutoff (default 12 kHz) keeps only modes
 above the band of interest there; ``safety`` smaller (e.g. 0.2) makes them accurate.
 
 A user-given ``steps_per_rev`` that violates 2. is refused with a ParameterError.

@@ -36,6 +36,7 @@ from .rotor import DOF_NAMES, Shaft, build_shaft
 from .system import LinearSystem, MeshCoupling
 
 __all__ = [
+    "DEFAULT_ROTOR_CUTOFF_HZ",
     "Bow",
     "Drive",
     "GearboxConfig",
@@ -476,7 +477,14 @@ def _rotor_basis(Kr, KA, Mr, couplings, nr):
     return np.sqrt(w2), Phi
 
 
-def reduce(sys: LinearSystem, cutoff_hz: float | None = 8000.0, *, min_modes: int = 1,
+DEFAULT_ROTOR_CUTOFF_HZ = 12000.0
+"""Default rotor basis cut-off (``[run] rotor_mode_cutoff_hz``): measured against the converged
+reference of the NASA rig sweep (tests/sim/test_sim_convergence.py, docs/sim.md "Convergence"),
+8 kHz left mesh lines 11-21 % off; 12 kHz with the casing band at 1.5 x the highest line keeps
+every line within 6.5 %."""
+
+
+def reduce(sys: LinearSystem, cutoff_hz: float | None = DEFAULT_ROTOR_CUTOFF_HZ, *, min_modes: int = 1,
            rotor_residual: bool = True) -> LinearSystem:
     """Modal reduction of the rotor part: keep rotor basis modes up to ``cutoff_hz`` (None: all).
 

@@ -1,10 +1,14 @@
-"""Issue #13 "Must show": the default reduced basis (casing band from the highest excited mesh
-harmonic, 8 kHz rotor basis, residual flexibility of both) against a converged reference.
+"""Issue #13 "Must show": the default reduced basis (casing band 1.5 x the highest excited mesh
+harmonic, 12 kHz rotor basis, residual flexibility of both) against a converged reference.
 
 The reference (tests/data/sim_reference/nasa_converged.json, made by make_reference.py beside it,
-about an hour) runs the same rig and sweep with casing modes to 3 x the highest excited frequency
+about 3 minutes) runs the same rig and sweep with casing modes to 3 x the highest excited frequency
 (16.8 kHz, 240 modes) and rotor modes to 40 kHz.  Both record whole revolutions (4), so the
 mesh-order lines are exact DFT lines of periodic records, independent of the record length.
+
+Measured with the defaults (94 casing modes to 8.4 kHz, rotor 12 kHz): worst line 6.5 % (acc_side,
+order 2, 4250 rpm); the former defaults (margin 1.25 = 72 modes to 7 kHz, rotor 8 kHz) failed at 21 %
+(acc_top, order 2, 5000 rpm).  docs/sim.md "Convergence" has the table.
 """
 
 from __future__ import annotations
@@ -30,7 +34,7 @@ def test_default_basis_mesh_lines_within_10_percent_of_the_converged_reference()
     below that are anti-resonance residue: a relative error says nothing about them; they are
     checked against 10 % of that 1 % floor instead)."""
     if not REF.is_file():
-        pytest.skip(f"{REF.name} not made yet: run tests/data/sim_reference/make_reference.py (about an hour)")
+        pytest.skip(f"{REF.name} not made yet: run tests/data/sim_reference/make_reference.py (about 3 minutes)")
     ref = json.loads(REF.read_text())
     spec = load_rig()
     cfg = build_rig(spec)

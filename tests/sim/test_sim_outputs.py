@@ -5,7 +5,7 @@ import pytest
 from simrigs import two_shaft
 
 from emacorr.sim.harmonic import harmonic_solution, static_solution
-from emacorr.sim.model import assemble, reduce
+from emacorr.sim.model import DEFAULT_ROTOR_CUTOFF_HZ, assemble, reduce
 from emacorr.sim.simulate import RunOptions, run_batch
 
 OPTS = RunOptions(record_revolutions=1, initial="static", periodic_tolerance=1e-5, max_runin_revolutions=60,
@@ -54,7 +54,8 @@ def test_without_excitation_the_mesh_stays_static():
 
 
 @pytest.mark.slow
-def test_quasi_static_dte_equals_the_static_transmission_error():
+@pytest.mark.parametrize("cutoff_hz", [DEFAULT_ROTOR_CUTOFF_HZ, 8000.0])
+def test_quasi_static_dte_equals_the_static_transmission_error(cutoff_hz):
     """Oracle: emacorr.sim.gear.static_transmission_error (the gear engineer's load-sharing solver,
     independent of the integrator).  At 120 rpm the mesh frequency (56 Hz) lies far below every
     mode of the two-shaft rig with a rigid casing and the load torque acts directly on the driven
@@ -62,21 +63,21 @@ def test_quasi_static_dte_equals_the_static_transmission_error():
     must follow the static one: DTE peak-to-peak within 2 % of the STE (1.40 um with the 23/25 um
     relief), mean force within 0.1 % of W, dynamic factor within 1 % of 1, and -- friction off --
     a mesh-force ripple below 0.5 % of W (quasi-statically W = T / r_b at every position; what is
-    left, 5.9 N peak-to-peak, is the dynamic response of the rig's lowest modes at 56 Hz: the
-    all-mode model has 8.4 N).
+    left is the dynamic response of the rig's lowest modes at 56 Hz: measured 6.5 N peak-to-peak
+    with the default 12 kHz basis, 5.9 N with 8 kHz, 8.4 N with all modes).
 
-    The DEFAULT basis (8 kHz cut-off) with the rotor residual flexibility (the modes above the
-    cut-off as static coordinates, condense.py).  Without it (plain truncation) the basis lacks the
-    local shaft compliance at the gear: DTE 36 % low (0.90 um; issue #6 audit) and a mesh-force
-    ripple of 70 N peak-to-peak."""
+    The DEFAULT basis (12 kHz cut-off) and a coarser one (8 kHz), both with the rotor residual
+    flexibility (the modes above the cut-off as static coordinates, condense.py).  Without it
+    (plain truncation) the 8 kHz basis lacks the local shaft compliance at the gear: DTE 36 % low
+    (0.90 um; issue #6 audit) and a mesh-force ripple of 70 N peak-to-peak (the 12 kHz basis of
+    this 5-node rig holds nearly every mode: its plain truncation is within 0.5 %)."""
     from emacorr.sim.gear import static_transmission_error
 
     cfg = two_shaft(mesh="tooth", n_nodes=5, casing_freqs=None, imbalance=0.0, bow=0.0)
     ps = assemble(cfg)
     ste = static_transmission_error(cfg.meshes[0].gear, cfg.drive.load_torque_nm)
     opts = RunOptions(record_revolutions=1, max_runin_revolutions=10, periodic_tolerance=0.05)
-    r = run_batch(reduce(ps, 8000.0), [120.0], opts)
-    plain = run_batch(reduce(ps, 8000.0, rotor_residual=False), [120.0], opts)
+    r = run_batch(reduce(ps, cutoff_hz), [120.0], opts)
     W = r.nominal_mesh_force_n[0]
     assert r.periodic[0]
     assert r.dte_peak_to_peak_m()[0, 0] == pytest.approx(ste.peak_to_peak_m, rel=0.02)
@@ -84,9 +85,11 @@ def test_quasi_static_dte_equals_the_static_transmission_error():
     assert r.mesh_force_n[0, 0].mean() == pytest.approx(W, rel=1e-3)
     assert r.dynamic_factor()[0, 0] == pytest.approx(1.0, abs=0.01)
     ripple = np.ptp(r.mesh_force_n[0, 0])
-    assert ripple < 5e-3 * W, ripple                        # measured 5.9 N of 1718 N (plain truncation: 70 N)
-    assert plain.dte_peak_to_peak_m()[0, 0] < 0.8 * ste.peak_to_peak_m
-    assert np.ptp(plain.mesh_force_n[0, 0]) > 5 * ripple
+    assert ripple < 5e-3 * W, ripple                        # measured 6.5 N (12 kHz) / 5.9 N (8 kHz) of 1718 N
+    if cutoff_hz == 8000.0:                                 # what the residual repairs
+        plain = run_batch(reduce(ps, cutoff_hz, rotor_residual=False), [120.0], opts)
+        assert plain.dte_peak_to_peak_m()[0, 0] < 0.8 * ste.peak_to_peak_m
+        assert np.ptp(plain.mesh_force_n[0, 0]) > 5 * ripple
 
 
 def _synthetic_rig(tmp_path):

@@ -12,18 +12,20 @@ from simrigs import two_shaft
 from emacorr.errors import EmacorrWarning, ParameterError
 from emacorr.fe import build_housing, load_config
 from emacorr.fe.config import Sensor
-from emacorr.sim.config import casing_band_hz, load_rig
+from emacorr.sim.config import BAND_MARGIN, casing_band_hz, load_rig
 from emacorr.sim.model import assemble, reduce
 from emacorr.sim.simulate import RunOptions
 from emacorr.sim.sweep import sweep
 
 
 def test_auto_casing_band_keeps_the_papers_3_khz_at_low_speed_and_follows_the_top_speed():
-    spec = load_rig()  # the bundled NASA rig: f_hi_hz = "auto", 28 teeth, 2 harmonics, margin 1.25
-    # 500 rpm alone: 1.25 x 2 x 28 x 500/60 = 583 Hz would hold no housing mode (first at 674 Hz)
+    spec = load_rig()  # the bundled NASA rig: f_hi_hz = "auto", 28 teeth, 2 harmonics, margin 1.5
+    margin = spec.raw["casing"]["band_margin"]
+    assert margin == BAND_MARGIN
+    # 500 rpm alone: 1.5 x 2 x 28 x 500/60 = 700 Hz holds only the first housing mode (674 Hz)
     assert casing_band_hz(spec, [500.0]) == pytest.approx(3000.0)
-    # 6000 rpm: the 2nd mesh harmonic (5.6 kHz) with the 25 % margin
-    assert casing_band_hz(spec, [500.0, 6000.0]) == pytest.approx(1.25 * 2 * 28 * 6000 / 60)
+    # 6000 rpm: the 2nd mesh harmonic (5.6 kHz) with the margin
+    assert casing_band_hz(spec, [500.0, 6000.0]) == pytest.approx(margin * 2 * 28 * 6000 / 60)
 
 
 def test_a_run_in_too_short_to_settle_is_said_in_one_warning_naming_the_speeds():

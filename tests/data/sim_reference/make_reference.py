@@ -4,7 +4,7 @@ above), rotor modes to 40 kHz (residual above), the default sweep 500:6000:250 r
 setting as in emacorr/data/rig_nasa.toml except the record length (4 revolutions: the records are
 periodic over whole revolutions, so mesh-order lines are exact with any whole number).
 
-Run (about an hour on the shared 2-core machine):
+Run (165 s on the shared 2-core machine, 2 worker processes; 240 casing + rotor modes = 322 modal DOF):
     .venv/bin/python tests/data/sim_reference/make_reference.py
 Writes nasa_converged.json beside this file (read by tests/sim/test_sim_convergence.py).
 """
