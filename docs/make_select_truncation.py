@@ -2,7 +2,7 @@
 
 The bundled study's rig and sweep (emacorr/data/rig_nasa.toml in its default housing, 500-6000 rpm
 in 500 rpm steps, 4 recorded revolutions): one reference sweep with the FE housing modes to the
-automatic band (7 kHz) plus their residual flexibility, split by casing mode
+automatic band (8.4 kHz) plus their residual flexibility, split by casing mode
 (:mod:`emacorr.sim.dominance`); then, for
 
 * the paper's 8-mode set: the FE mode nearest in frequency to each of the paper's 8 analytical

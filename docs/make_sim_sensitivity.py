@@ -1,6 +1,6 @@
 """What drives the simulated spectra (issue #13 item 5): friction coefficient, tooth-stiffness
 model and tip relief, on the default NASA rig (FE housing with the automatic band and residual
-flexibility, default 8 kHz rotor basis + residual), at the paper's two peak speeds.
+flexibility, default 12 kHz rotor basis + residual), at the paper's two peak speeds.
 
 Run: .venv/bin/python docs/make_sim_sensitivity.py   (writes docs/data/sim_sensitivity.md and .json)
 Each case: mesh-line 0-pk casing acceleration at 1500 and 5500 rpm (acc_top, acc_end), dynamic

@@ -146,8 +146,8 @@ summary
 # ## What the truncation costs
 #
 # The test of a mode set is the response it predicts. `emacorr.sim.dominance` sweeps the rig
-# once with the converged reference casing (every FE mode up to 1.25 x the 2nd mesh harmonic at
-# the top speed, about 7 kHz, plus the static residual flexibility from the FE stiffness) and
+# once with the converged reference casing (every FE mode up to 1.5 x the 2nd mesh harmonic at
+# the top speed, about 8.4 kHz, plus the static residual flexibility from the FE stiffness) and
 # splits the three accelerometers' mesh-order lines into the contributions of the casing
 # modes. A subset's lines then follow by algebra: its modes in full, the modes left out by their
 # static part (the residual flexibility keeps it), under the reference's bearing forces. The

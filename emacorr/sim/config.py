@@ -348,7 +348,7 @@ def casing_band_hz(spec: RigSpec, speeds_rpm=None) -> float:
     mesh order x the highest speed / 60 (default margin :data:`BAND_MARGIN` = 1.5: the modes just
     above the band are then at least 1.5 x the highest line, where the residual flexibility
     represents them; 1.25 left the NASA rig's mesh lines up to 21 % off the converged reference,
-    tests/sim/test_sim_convergence.py and docs/sim.md "Convergence"), and never
+    tests/sim/test_sim_convergence.py and docs/sim.md "Basis convergence"), and never
     below ``band_min_hz`` (default 3000 Hz, the paper's 0-3 kHz FE set), so a low-speed run keeps the
     housing's first modes.  With "auto" the band follows the highest speed of the list: results at one
     speed then depend on the list only through the casing modes kept (the residual flexibility holds

@@ -478,10 +478,11 @@ def _rotor_basis(Kr, KA, Mr, couplings, nr):
 
 
 DEFAULT_ROTOR_CUTOFF_HZ = 12000.0
-"""Default rotor basis cut-off (``[run] rotor_mode_cutoff_hz``): measured against the converged
-reference of the NASA rig sweep (tests/sim/test_sim_convergence.py, docs/sim.md "Convergence"),
-8 kHz left mesh lines 11-21 % off; 12 kHz with the casing band at 1.5 x the highest line keeps
-every line within 6.5 %."""
+"""Default rotor basis cut-off (``[run] rotor_mode_cutoff_hz``), measured against the converged
+reference of the NASA rig sweep (tests/sim/test_sim_convergence.py, docs/sim.md "Basis
+convergence"): with the casing band at 1.5 x the highest line, 8 / 10 / 12 / 16 kHz leave the worst
+mesh line 7.7 / 6.0 / 6.5 / 5.5 % off and the DTE 5.3 / 3.0 / 1.7 % (8-12 kHz); the former 8 kHz
+with the 1.25 band, 21 %."""
 
 
 def reduce(sys: LinearSystem, cutoff_hz: float | None = DEFAULT_ROTOR_CUTOFF_HZ, *, min_modes: int = 1,

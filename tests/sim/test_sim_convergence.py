@@ -8,7 +8,7 @@ mesh-order lines are exact DFT lines of periodic records, independent of the rec
 
 Measured with the defaults (94 casing modes to 8.4 kHz, rotor 12 kHz): worst line 6.5 % (acc_side,
 order 2, 4250 rpm); the former defaults (margin 1.25 = 72 modes to 7 kHz, rotor 8 kHz) failed at 21 %
-(acc_top, order 2, 5000 rpm).  docs/sim.md "Convergence" has the table.
+(acc_top, order 2, 5000 rpm).  docs/sim.md "Basis convergence" has the table.
 """
 
 from __future__ import annotations
