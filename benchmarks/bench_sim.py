@@ -10,8 +10,8 @@ Measured in ONE run on this machine:
   with the time-varying mesh stiffness (``update_mesh_stiffness=True``) and a constant one.  The cost per step is the
   MARGINAL cost: (t(n2) - t(n1)) / (n2 - n1), which removes ROSS's set-up time.
 * emacorr: the default NASA rig (rotor FE + tooth-pair mesh with relief and friction +
-  the FE housing's modes up to the automatic band, 7 kHz, with the static residual flexibility of
-  both bases, issue #13), cost per step for one speed and per speed-step in a
+  the FE housing's modes up to the automatic band, 8.4 kHz, and the rotor modes to 12 kHz, with the
+  static residual flexibility of both bases, issue #13), cost per step for one speed and per speed-step in a
   batch of 23 speeds, and the whole 23-speed sweep 500-6000 rpm with 20 recorded
   revolutions per speed (plus the run-in) on 2 worker processes.
 
@@ -125,6 +125,7 @@ def run_emacorr() -> dict:
     from emacorr.sim.config import casing_band_hz
 
     out["casing_f_hi_hz"] = casing_band_hz(spec)
+    out["rotor_cutoff_hz"] = spec.rotor_mode_cutoff_hz
     out["n_physical_rotor_dof"] = len(msys.rotor_labels)
     # per-step cost, one speed (1500 rpm) and a batch of 23 speeds
     for label, speeds in (("single", np.array([1500.0])), ("batch23", spec.speeds_rpm)):
@@ -160,7 +161,7 @@ def write_md(em: dict, ross: dict | None, path: Path, cmd: str) -> None:
              f"load average at the end {load[0]:.1f} / {load[1]:.1f} / {load[2]:.1f} "
              "(other jobs shared the 2 cores; both tools ran under the same load).", "",
              f"emacorr model: NASA rig, {em['n_physical_rotor_dof']} rotor FE DOF reduced to {em['n_rotor_modes']} rotor "
-             f"modes (<= 8 kHz) + {em['n_casing_modes']} FE casing modes (0-{em['casing_f_hi_hz'] / 1e3:.1f} kHz) = "
+             f"modes (<= {em['rotor_cutoff_hz'] / 1e3:g} kHz) + {em['n_casing_modes']} FE casing modes (0-{em['casing_f_hi_hz'] / 1e3:.1f} kHz) = "
              f"{em['n_modal']} modal DOF, plus {em['n_static']} static residual-flexibility coordinates condensed; "
              "tooth-pair mesh (ISO 6336 stiffness along the path, 23/25 um tip relief, contact loss, mu = 0.05); "
              "casing build (FE housing + band eigen-solution) "
