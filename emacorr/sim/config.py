@@ -55,11 +55,14 @@ def parse_speeds(text, *, name: str = "speeds_rpm") -> np.ndarray:
                     raise ValueError
                 a, b, c = parts
                 if not (np.isfinite([a, b, c]).all() and c > 0):
-                    raise ParameterError(f"{name}: expected start:stop:step with step > 0 (stop below start: a "
-                                         f"descending list), found {t!r}")
+                    raise ParameterError(f"{name}: expected start:stop:step with step > 0 (a descending list is "
+                                         f"written with stop below start and a positive step, e.g. "
+                                         f"'3000:1000:500'), found {t!r}")
                 vals = np.arange(a, b + 0.5 * c, c) if b >= a else np.arange(a, b - 0.5 * c, -c)
             else:
                 vals = np.array([float(x) for x in t.split(",") if x.strip()])
+        except ParameterError:
+            raise
         except ValueError:
             raise ParameterError(f"{name}: expected 'start:stop:step' or comma-separated rpm, found {t!r}") from None
     if vals.size == 0:
@@ -368,7 +371,19 @@ def casing_band_hz(spec: RigSpec, speeds_rpm=None) -> float:
     floor = _float(c, "band_min_hz", where, 3000.0)
     if not floor > 0.0:
         raise ParameterError(f"{where}.band_min_hz: expected > 0 Hz, found {floor:g}")
-    return float(max(floor, margin * k * max(mesh_orders_of(spec.raw)) * rpm / 60.0))
+    band = float(max(floor, margin * k * max(mesh_orders_of(spec.raw)) * rpm / 60.0))
+    if band > MAX_AUTO_BAND_HZ:
+        # (outside review: 50000 rpm asked for 58 kHz of FE modes and stalled; 1e9 rpm ended in an
+        # ARPACK error naming neither the speeds nor the band)
+        raise ParameterError(f"speeds up to {rpm:g} rpm excite mesh harmonics to {band / margin:.0f} Hz: the automatic "
+                             f"casing band would need the housing's FE modes to {band:.0f} Hz (more than "
+                             f"{MAX_AUTO_BAND_HZ:.0f} Hz: thousands of modes, far beyond what the mesh resolves). "
+                             f"Expected lower speeds, or set [casing] f_hi_hz to the band you want solved")
+    return band
+
+
+#: the largest casing band "auto" asks the FE eigen-solver for (a number in [casing] f_hi_hz is taken as given)
+MAX_AUTO_BAND_HZ = 20000.0
 
 
 def _gear_keys(msg: str, i: int) -> str:

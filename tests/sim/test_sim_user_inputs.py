@@ -143,3 +143,27 @@ def test_a_sweep_that_would_run_for_minutes_says_so_before_the_work():
         assert bool(msg) is expect, (rpm, msg)
         if expect:
             assert "5 rpm" in msg[0] and "steps per revolution" in msg[0]
+
+
+def test_speeds_beyond_what_the_auto_casing_band_can_hold_are_refused():
+    """Outside review: 50000 rpm asked the FE solver for 58 kHz of housing modes and stalled; 1e9 rpm
+    ended in an ARPACK error.  The automatic band (margin x 2 x 28 x rpm / 60) above 20 kHz is refused
+    naming the speeds and the remedy; an explicit [casing] f_hi_hz is taken as given."""
+    from dataclasses import replace
+
+    spec = load_rig()
+    for rpm in (50000.0, 1e9):
+        with pytest.raises(ParameterError, match=r"speeds up to .* rpm .* set \[casing\] f_hi_hz"):
+            casing_band_hz(spec, [rpm])
+    raw = dict(spec.raw)
+    raw["casing"] = dict(raw["casing"], f_hi_hz=30000.0)
+    assert casing_band_hz(replace(spec, raw=raw), [50000.0]) == 30000.0
+
+
+def test_a_negative_speed_step_gets_the_descending_list_advice():
+    """Outside review: '3000:1000:-500' got the generic message; it now says how a descending list is written."""
+    from emacorr.sim.config import parse_speeds
+
+    with pytest.raises(ParameterError, match=r"step > 0 .* '3000:1000:500'"):
+        parse_speeds("3000:1000:-500", name="--speeds")
+    np.testing.assert_array_equal(parse_speeds("3000:1000:1000"), [3000.0, 2000.0, 1000.0])
