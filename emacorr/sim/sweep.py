@@ -182,9 +182,9 @@ def sweep(msys: LinearSystem, speeds_rpm, options: RunOptions = RunOptions(), *,
     return result
 
 
-#: measured cost of one speed-step in a batch (BENCHMARKS.md, simulator: 0.0078 ms) and the estimated
-#: duration above which a sweep says what it is about to do
-SPEED_STEP_S = 8e-6
+#: measured cost of one speed-step in a batch (BENCHMARKS.md, simulator: 0.0374 ms on the default NASA
+#: rig, 144 modal DOF) and the estimated duration above which a sweep says what it is about to do
+SPEED_STEP_S = 4e-5
 LONG_SWEEP_S = 120.0
 
 
@@ -200,7 +200,7 @@ def _warn_long(groups, options: RunOptions, workers: int) -> None:
         return
     _, slow_rpm, n_rev = max(work)
     warnings.warn(f"sweep: about {total / 1e6:.0f} million speed-steps (at most {revs} revolutions per speed), "
-                  f"roughly {est / 60:.0f} min at the measured {SPEED_STEP_S * 1e6:g} us per speed-step: the speeds "
+                  f"roughly {est / 60:.0f} min at about {SPEED_STEP_S * 1e6:g} us per speed-step (the default rig): the speeds "
                   f"from {slow_rpm:g} rpm take {n_rev} steps per revolution (the RK4 step follows the stiffest "
                   f"mode, not the speed); fewer or higher speeds, fewer revolutions or a lower rotor/casing "
                   f"cutoff shorten it", EmacorrWarning, stacklevel=3)
