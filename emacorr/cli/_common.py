@@ -26,8 +26,8 @@ import numpy as np
 
 from ..errors import EmacorrError, EmacorrFileError, ParameterError
 
-__all__ = ["check_geometry", "check_out_file", "check_text_inputs", "cli_wording", "emit_json", "ensure_out_dir", "format_size",
-           "holds", "parse_float_list", "read_geometry", "report_written", "to_jsonable", "warn"]
+__all__ = ["add_text_options", "check_geometry", "check_out_file", "check_text_inputs", "cli_wording", "emit_json",
+           "ensure_out_dir", "format_size", "holds", "parse_float_list", "read_geometry", "report_written", "text_read_options", "to_jsonable", "warn"]
 
 
 def to_jsonable(obj: Any) -> Any:
@@ -205,6 +205,28 @@ def cli_wording(message: str, parser) -> str:
         else:  # band, kind: only at the start of a clause, as 'band: ...'
             message = re.sub(rf"(^|; |\()({name}):", rf"\g<1>{opt}:", message)
     return message
+
+
+FRF_KIND_CHOICES = ("receptance", "mobility", "accelerance")
+
+
+def add_text_options(p, what: str = "plain one-complex-per-line text files") -> None:
+    """``--df-hz`` and ``--kind``: the two facts a plain one-complex-per-line text file cannot hold."""
+    p.add_argument("--df-hz", type=float, default=None, help=f"line spacing of {what}")
+    p.add_argument("--kind", choices=FRF_KIND_CHOICES, default=None,
+                   help=f"what the values of {what} are (default: accelerance, with a warning)")
+
+
+def text_read_options(paths, args) -> dict:
+    """The read options of ``--df-hz``/``--kind`` (see :func:`add_text_options`), after
+    :func:`check_text_inputs`; ``--kind`` counts only with ``--df-hz`` (a text file needs both)."""
+    check_text_inputs(paths, args.df_hz)
+    if args.df_hz is None:
+        return {}
+    opts = {"df_hz": args.df_hz}
+    if getattr(args, "kind", None):
+        opts["kind"] = args.kind
+    return opts
 
 
 def check_text_inputs(paths, df_hz) -> None:

@@ -24,9 +24,9 @@ def add_parser(subparsers) -> None:
     p.add_argument("inputs", nargs="+", metavar="IN", help="input file(s)")
     p.add_argument("output", metavar="OUT", help="output file")
     p.add_argument("--format", choices=("uff", "uff-binary", "csv"), default=None, help="output format")
-    p.add_argument("--df-hz", type=float, default=None, help="line spacing for plain one-complex-per-line text inputs")
-    p.add_argument("--kind", choices=("receptance", "mobility", "accelerance"), default=None,
-                   help="what the values of plain one-complex-per-line text files are (default: accelerance, with a warning)")
+    from ._common import add_text_options
+
+    add_text_options(p)
     p.set_defaults(func=run)
 
 
@@ -44,7 +44,7 @@ def run(args) -> int:
     out = Path(args.output)
     if any(Path(i).resolve() == out.resolve() for i in args.inputs):
         raise ParameterError(f"convert: output {out} is also an input; choose another file name")
-    from ._common import check_out_file, check_text_inputs
+    from ._common import check_out_file, text_read_options
 
     if out.is_dir():
         raise ParameterError(f"OUT {out}: is a folder; expected a file name such as {out / 'data.uff'}")
@@ -52,10 +52,7 @@ def run(args) -> int:
         check_out_file(out, option="OUT", suffixes=None if args.format else OUT_SUFFIXES)
     except ParameterError as exc:
         raise ParameterError(f"{exc} (or give the format with --format)") from None
-    check_text_inputs(args.inputs, args.df_hz)
-    opts = {"df_hz": args.df_hz} if args.df_hz is not None else {}
-    if args.df_hz is not None and getattr(args, "kind", None):
-        opts["kind"] = args.kind
+    opts = text_read_options(args.inputs, args)
     c = read_many(args.inputs, **opts)
     if all(x is None for x in (c.frf, c.modes, c.geometry, c.time)):
         what = f" (only {c.spectra.kind} spectra, which the writers do not take)" if c.spectra is not None else ""

@@ -49,9 +49,9 @@ def add_parser(subparsers) -> None:
     p.add_argument("frf_file", metavar="FRF_FILE", help="file holding the FRFs (UFF 58/58b, CSV ...)")
     p.add_argument("--geometry", default=None, metavar="FILE", help="geometry file (merged; written with --out)")
     p.add_argument("--band", nargs=2, type=float, required=True, metavar=("F_LO", "F_HI"), help="band in Hz")
-    p.add_argument("--df-hz", type=float, default=None, help="line spacing of a plain one-complex-per-line text FRF_FILE")
-    p.add_argument("--kind", choices=("receptance", "mobility", "accelerance"), default=None,
-                   help="what the values of a plain text FRF_FILE are (default: accelerance, with a warning)")
+    from ._common import add_text_options
+
+    add_text_options(p, "a plain one-complex-per-line text FRF_FILE")
     p.add_argument("--max-order", type=int, default=None,
                    help="highest model order (default: chosen from the data, see docs/ema.md)")
     p.add_argument("--min-order", type=int, default=2, help="lowest model order (default 2)")
@@ -77,16 +77,19 @@ def run(args) -> int:
 
     from ..errors import ParameterError
     from ..io import merge_contents, read
-    from ._common import check_geometry, check_out_file, emit_json, parse_float_list, read_geometry, report_written
+    from ._common import (
+        check_geometry,
+        check_out_file,
+        emit_json,
+        parse_float_list,
+        read_geometry,
+        report_written,
+        text_read_options,
+    )
 
     # every input and output checked before the (long) fit
     check_out_file(args.out, option="--out", suffixes=MODE_FILE_SUFFIXES)
-    from ._common import check_text_inputs
-
-    check_text_inputs([args.frf_file], args.df_hz)
-    opts = {"df_hz": args.df_hz} if args.df_hz is not None else {}
-    if args.df_hz is not None and args.kind:
-        opts["kind"] = args.kind
+    opts = text_read_options([args.frf_file], args)
     c = read(args.frf_file, **opts)
     if c.frf is None:
         hint = " (time data: run 'emacorr frf' first)" if c.time is not None else ""

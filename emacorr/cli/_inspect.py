@@ -36,9 +36,9 @@ def add_parser(subparsers) -> None:
     )
     p.add_argument("paths", nargs="+", metavar="PATH", help="files to read")
     p.add_argument("--json", action="store_true", help="print ONE JSON object on stdout and nothing else")
-    p.add_argument("--df-hz", type=float, default=None, help="line spacing for plain one-complex-per-line text files")
-    p.add_argument("--kind", choices=("receptance", "mobility", "accelerance"), default=None,
-                   help="what the values of plain one-complex-per-line text files are (default: accelerance, with a warning)")
+    from ._common import add_text_options
+
+    add_text_options(p)
     p.set_defaults(func=run)
 
 
@@ -138,16 +138,13 @@ def _short(labels: list[str], n: int = 10) -> str:
 
 def run(args) -> int:
     from ..io import read_many
-    from ._common import check_text_inputs, emit_json
+    from ._common import emit_json, text_read_options
     from ._inspect_outputs import describe, text_line
 
     outputs = [d for d in (describe(p) for p in args.paths) if d is not None]
     taken = {d["path"] for d in outputs}
     data = [p for p in args.paths if str(p) not in taken]
-    check_text_inputs(data, args.df_hz)
-    opts = {"df_hz": args.df_hz} if args.df_hz is not None else {}
-    if args.df_hz is not None and getattr(args, "kind", None):
-        opts["kind"] = args.kind
+    opts = text_read_options(data, args)
     log.info("reading %d file(s)", len(args.paths))
     if data:
         contents = read_many(data, **opts)
