@@ -15,6 +15,12 @@ def finite(name: str, a: np.ndarray) -> None:
         raise ParameterError(f"{name}: {bad} value(s) are NaN or inf; expected finite numbers")
 
 
+def integer_at_least(name: str, x, lo: int) -> None:
+    """Raise naming ``name`` unless ``x`` is an integer (not a bool) >= ``lo``."""
+    if isinstance(x, bool) or not isinstance(x, (int, np.integer)) or x < lo:
+        raise ParameterError(f"{name}: expected an integer >= {lo}, found {x!r}")
+
+
 def increasing_axis(name: str, a: np.ndarray, *, strict: bool = True) -> np.ndarray:
     """A 1-D finite float axis, strictly increasing."""
     a = np.asarray(a, dtype=float).reshape(-1)

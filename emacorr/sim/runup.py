@@ -38,6 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._blas import blas_threads
+from .._validate import integer_at_least
 from ..errors import ParameterError, SolverError
 from .harmonic import static_solution
 from .integrate import RK4_LIMIT, _check, speed_eigenvalues
@@ -131,14 +132,11 @@ def run_ups(msys: LinearSystem, ramps, *, min_steps_per_mesh_cycle: int = 40, sa
     if msys.residual is not None and msys.meshes and msys.residual.load_delta is None:
         raise ParameterError("run_up: the system's residual flexibility lacks the static-load map (load_delta); "
                              "reduce it again with this version of model.reduce")
-    if isinstance(record_every, bool) or not isinstance(record_every, (int, np.integer)) or record_every < 1:
-        raise ParameterError(f"record_every: expected an integer >= 1, found {record_every!r}")
+    integer_at_least("record_every", record_every, 1)
     # (outside review: safety 5 took five times the stable RK4 step and returned 1e55 m/s^2 silently)
     if not (isinstance(safety, (int, float, np.floating)) and np.isfinite(safety) and 0 < safety <= 1):
         raise ParameterError(f"safety: expected a fraction of the RK4 stability limit in (0, 1], found {safety!r}")
-    if (isinstance(min_steps_per_mesh_cycle, bool) or not isinstance(min_steps_per_mesh_cycle, (int, np.integer))
-            or min_steps_per_mesh_cycle < 1):
-        raise ParameterError(f"min_steps_per_mesh_cycle: expected an integer >= 1, found {min_steps_per_mesh_cycle!r}")
+    integer_at_least("min_steps_per_mesh_cycle", min_steps_per_mesh_cycle, 1)
     if dt_s is None or np.ndim(dt_s) == 0:
         dts = [dt_s] * len(rs)
     else:

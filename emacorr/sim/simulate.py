@@ -27,6 +27,7 @@ from fractions import Fraction
 import numpy as np
 
 from .._blas import blas_threads
+from .._validate import integer_at_least
 from ..errors import EmacorrWarning, ParameterError
 from .harmonic import harmonic_solution, static_solution
 from .integrate import Integrator, StepPlan, plan_steps
@@ -50,9 +51,7 @@ class RunOptions:
 
     def __post_init__(self) -> None:
         for k in ("record_revolutions", "max_runin_revolutions", "min_steps_per_mesh_cycle"):
-            x = getattr(self, k)
-            if isinstance(x, bool) or not isinstance(x, (int, np.integer)) or x < 1:
-                raise ParameterError(f"{k}: expected an integer >= 1, found {x!r}")
+            integer_at_least(k, getattr(self, k), 1)
         if not isinstance(self.min_runin_revolutions, (int, np.integer)) or self.min_runin_revolutions < 0:
             raise ParameterError(f"min_runin_revolutions: expected an integer >= 0, found {self.min_runin_revolutions!r}")
         t = float(self.periodic_tolerance)
