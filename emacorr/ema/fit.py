@@ -432,7 +432,7 @@ def fit(
                              raised=plan.raised + 1, cap=plan.cap)
             continue
         opt = "the order ceiling you gave" if plan.source == "user" else "the automatic order ceiling"
-        n_lines = int(frf.band(flo, fhi).n_lines)
+        n_lines = int(np.count_nonzero((f_all >= flo) & (f_all <= fhi)))
         more = int(np.ceil(RAISE_FACTOR * plan.max_order))
         # pLSCF needs more lines than the order: past that only a narrower band (fewer modes) helps
         advice = (f"try --max-order {more} or a narrower band" if more < n_lines else
@@ -468,8 +468,8 @@ def fit(
         # linearised pLSCF poles of one order leave to the band and the order; kept only when the
         # whole model then fits the fitted band better (a window can gain by bending a pole
         # towards a mode the model lacks)
-        refined = refine_poles(frf, sel.pole, f_lo_hz=flo, f_hi_hz=fhi, start=res, **{
-            k: lsq[k] for k in ("residuals", "coherence_weights")})
+        refined = refine_poles(frf, sel.pole, f_lo_hz=flo, f_hi_hz=fhi, start=res, residuals=residuals,
+                               coherence_weights=coherence_weights)
         if not np.any(refined.refined):
             refined = replace(refined, accepted=False, misfit_before=m_start, misfit_after=m_start)
         else:

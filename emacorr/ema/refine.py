@@ -56,6 +56,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from .._blas import blas_threads
+from .._validate import integer_at_least
 from ..errors import ParameterError
 from ..frf import FRF_KINDS, FRFSet
 
@@ -263,13 +264,11 @@ def refine_poles(
     wt_all = np.ones(n_f)
     if coherence_weights and band.coherence is not None:
         wt_all = np.sqrt(np.clip(np.mean(band.coherence, axis=(0, 1)), 0.0, 1.0))
-    fr = np.abs(p0) / (2 * np.pi)
-    half = window * 2 * np.maximum(-p0.real / np.abs(p0), 1e-4) * fr
+    integer_at_least("refine_poles passes", passes, 1)
     out = p0.copy()
     moved = np.zeros(p0.size, bool)
     cost0 = cost = 0.0
     nfev = 0
-    skipped = []
     idx_free = np.flatnonzero(free_all)
     n_m = p0.size
     exact = np.zeros(n_m, bool)  # already fitting their window to EXACT_COST
