@@ -58,3 +58,18 @@ def idler_train(*, n_nodes=5, friction=0.05, casing_freqs=(700.0, 1900.0)):
                    for i, (a, b) in enumerate((("driver", "idler"), ("idler", "driven"))))
     return GearboxConfig(shafts, brs, meshes, Drive("driver", 0, "driven", n_nodes - 1), cas,
                          (Imbalance("driver", mid, 2e-5, 30.0),), (Bow("driver", mid, 0.05e-3, 0.0),))
+
+
+def ramp_at_constant_speed(ms, rpm: float, n: int):
+    """(run-up result, mesh compressions, mesh forces) of a 'ramp' with rpm_start = rpm_end and of the
+    constant-speed integrator from rest, both over ``n`` steps of the integrator's own step."""
+    from emacorr.sim.integrate import Integrator, plan_steps
+    from emacorr.sim.runup import run_up
+
+    plan = plan_steps(ms, [rpm])
+    dt = plan.dt_s[0]
+    ru = run_up(ms, rpm, rpm, n * dt, dt_s=dt)
+    it = Integrator(ms, [rpm], plan)
+    it.set_state(np.zeros(ms.n), np.zeros(ms.n))
+    _, _, dl, W = it.run(n)
+    return ru, dl, W

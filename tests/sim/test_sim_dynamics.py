@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
-from simrigs import two_shaft
+from simrigs import ramp_at_constant_speed, two_shaft
 
 from emacorr.errors import ParameterError
 from emacorr.sim.harmonic import harmonic_solution, static_solution
@@ -163,17 +163,12 @@ def test_run_up_at_zero_acceleration_equals_constant_speed_path():
 
     ms = reduce(assemble(two_shaft(mesh="tooth", n_nodes=5, friction=0.05)), 8000.0, rotor_residual=False)
     rpm = 1800.0
-    plan = plan_steps(ms, [rpm])
-    dt = plan.dt_s[0]
     n = 400
-    ru = run_up(ms, rpm, rpm, n * dt, dt_s=dt)
-    it = Integrator(ms, [rpm], plan)
-    it.set_state(np.zeros(ms.n), np.zeros(ms.n))
-    _, _, dl, _W = it.run(n)
+    ru, dl, _W = ramp_at_constant_speed(ms, rpm, n)
     m = min(n, ru.mesh_delta_m.shape[1])
     np.testing.assert_allclose(ru.mesh_delta_m[0, :m], dl[:m, 0, 0], rtol=1e-9, atol=1e-15)
     with pytest.raises(ParameterError, match="dt_s"):
-        run_up(ms, 1000.0, 2000.0, 0.01, dt_s=10 * dt)
+        run_up(ms, 1000.0, 2000.0, 0.01, dt_s=10 * ru.dt_s)
     with pytest.raises(ParameterError, match="rpm_start"):
         run_up(ms, 0.0, 2000.0, 0.01)
 

@@ -6,11 +6,10 @@ The zero-acceleration run-up test of the plain truncation is in test_sim_dynamic
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
-from simrigs import idler_train, two_shaft
+from simrigs import idler_train, ramp_at_constant_speed, two_shaft
 
 from emacorr.errors import ParameterError
 from emacorr.sim.harmonic import static_solution
-from emacorr.sim.integrate import Integrator, plan_steps
 from emacorr.sim.model import assemble, reduce
 from emacorr.sim.runup import run_up, run_ups
 from emacorr.sim.simulate import RunOptions, run_batch
@@ -165,14 +164,8 @@ def test_run_up_with_residual_at_zero_acceleration_equals_constant_speed_path(ri
     cfg = two_shaft(mesh="tooth", n_nodes=5, friction=0.05) if rig == "two_shaft" else idler_train()
     ms = reduce(assemble(cfg), 8000.0)
     assert ms.residual is not None
-    rpm = 1800.0
-    plan = plan_steps(ms, [rpm])
-    dt = plan.dt_s[0]
     n = 300
-    ru = run_up(ms, rpm, rpm, n * dt, dt_s=dt)
-    it = Integrator(ms, [rpm], plan)
-    it.set_state(np.zeros(ms.n), np.zeros(ms.n))
-    _, _, dl, W = it.run(n)
+    ru, dl, W = ramp_at_constant_speed(ms, 1800.0, n)
     m = ru.mesh_delta_m.shape[1]
     assert m >= n - 1
     assert np.abs(ru.mesh_delta_m - dl[:m, 0].T).max() < 1e-9 * np.ptp(dl)
