@@ -16,15 +16,22 @@ Because the basis functions ``z^r`` have unit modulus, ``R``, ``S_o`` and
 ``T_o`` are (block) Toeplitz: every entry is a sum over frequency lines of
 ``z^(s-r)`` times ``1``, ``-H_o`` or ``H_o^H H_o``.  These sums are computed
 once for the highest order as one matrix product ``E @ H`` (``E`` holds
-``z^d`` for ``d = -p..p``).  The Cholesky factor of the order-``n`` ``R`` is the
-leading block of the highest-order factor, so ``S_o^T R^-1 S_o`` for *every*
-lower order is a leading sub-block of a running sum of rank-``n_o`` updates
-``Q_r^T Q_r`` with ``Q = L^-1 S``: one triangular solve and one symmetric
-rank-n_o update (BLAS syrk) per row for all outputs and all orders (no loop
-over outputs).  Two worker threads share the outputs; each hands over an
-order's Gram block as soon as its rows are done; a third sums the halves and
-solves the order's denominator, and the calling thread finds its poles, so the
-per-order work overlaps the BLAS work.  With one reference the per-order roots
+``z^d`` for ``d = -p..p``; only their real parts enter, one real inverse FFT per
+row).  Two routes give ``sum_o S_o^T R_n^-1 S_o`` for every order ``n``:
+
+* while ``R`` is well conditioned (a band that reaches down towards 0 Hz, where the
+  basis is nearly orthogonal), the Toeplitz structure: every entry is a 2-D
+  convolution of the output-summed products of the lag sums with ``R_n^-1``, one
+  inverse 2-D FFT per order and no per-output work (:mod:`.toeplitz_gram`);
+* otherwise the Cholesky factor of the order-``n`` ``R``, the leading block of the
+  highest-order factor: ``S_o^T R^-1 S_o`` for *every* lower order is a leading
+  sub-block of a running sum of rank-``n_o`` updates ``Q_r^T Q_r`` with
+  ``Q = L^-1 S``, one triangular solve and one symmetric rank-n_o update (BLAS syrk)
+  per row for all outputs and all orders; two worker threads share the outputs.
+
+Either way each order's Gram block is handed over as soon as it is done (from a
+worker thread); a further thread solves the order's denominator and the calling
+thread finds its poles, so the per-order work overlaps the Gram work.  With one reference the per-order roots
 come from Aberth iteration seeded by the previous order (companion eigenvalues
 as fallback; :mod:`.roots`).
 
@@ -60,6 +67,7 @@ from .._progress import progress
 from ..errors import DimensionError, EmacorrWarning, ParameterError, SolverError
 from ..frf import FRFSet
 from .roots import scalar_roots as _scalar_roots
+from .toeplitz_gram import fft_grams, inverse_factor, well_conditioned
 
 __all__ = ["PoleEstimates", "check_frf_data", "plscf"]
 
@@ -153,11 +161,14 @@ def _band_lines(frf: FRFSet, f_lo_hz: float, f_hi_hz: float) -> slice:
 
 
 def _lag_sums(x: np.ndarray, theta: np.ndarray, p: int) -> np.ndarray:
-    """sum_k exp(j d theta_k) x[..., k] for d = -p..p, shape (..., 2p+1).
+    """Re sum_k exp(j d theta_k) x[..., k] for d = -p..p, shape (..., 2p+1), real (the normal
+    equations only use the real parts: the coefficients are real).
 
     When the lines sit on an integer grid of the z-domain circle (theta_k = 2 pi m_k / M,
     which holds for an evenly spaced axis that is a multiple of df from 0 Hz) this is one
-    inverse FFT of length M per row; otherwise an explicit n_f x (2p+1) product.
+    inverse FFT of length M per row: a real one (half the work) when every line lies on the upper
+    half circle (m_k <= M / 2, always so for plscf's theta = pi f / f_hi), read as the Hermitian
+    extension of x; otherwise an explicit n_f x (2p+1) product.
     """
     n_f = x.shape[-1]
     d = np.arange(-p, p + 1)
@@ -168,29 +179,49 @@ def _lag_sums(x: np.ndarray, theta: np.ndarray, p: int) -> np.ndarray:
         Mi, mi = int(round(M)), np.rint(m).astype(np.int64)
         if (abs(M - Mi) < 1e-6 and np.allclose(m, mi, atol=1e-6, rtol=0) and Mi >= 2 * p + 1
                 and mi.min() >= 0 and mi.max() < Mi):
+            step = mi[0] + np.arange(n_f)
+            at = slice(int(mi[0]), int(mi[0]) + n_f) if np.array_equal(mi, step) else mi
+            if mi.max() <= Mi // 2:
+                # irfft of the half spectrum X (norm="forward": unscaled) is
+                # X_0 + 2 sum_{0 < m < M/2} Re(X_m w^qm) + X_{M/2} (-1)^q (real parts of both ends only)
+                buf = np.zeros(x.shape[:-1] + (Mi // 2 + 1,), dtype=complex)
+                buf[..., at] = x
+                y = _fft.irfft(buf, n=Mi, axis=-1, norm="forward", workers=_WORKERS)[..., d % Mi]
+                y += buf[..., :1].real
+                if Mi % 2 == 0:
+                    y += buf[..., -1:].real * np.where(d % 2 == 0, 1.0, -1.0)
+                return 0.5 * y
             buf = np.zeros(x.shape[:-1] + (Mi,), dtype=complex)
-            buf[..., mi] = x
+            buf[..., at] = x
             # y[q] = sum_k x_k exp(+2 pi j q m_k / M): the unscaled inverse transform (norm="forward")
             y = _fft.ifft(buf, axis=-1, norm="forward", overwrite_x=True, workers=_WORKERS)
-            return y[..., d % Mi]
+            return np.ascontiguousarray(y[..., d % Mi].real)
     e = np.exp(1j * np.outer(theta, d))
-    return x @ e
+    return np.real(x @ e)
 
 
-def _normal_blocks(h: np.ndarray, theta: np.ndarray, p: int, weights: np.ndarray | None):
-    """Toeplitz generators for the highest order ``p``.
+def _normal_blocks(h: np.ndarray, theta: np.ndarray, p: int, weights: np.ndarray | None, scale: float = 1.0):
+    """Toeplitz generators for the highest order ``p``, of the data ``h / scale``.
 
     h: (n_o, n_i, n_f) complex, theta: (n_f,) = w dt.
-    Returns r (2p+1,), s (n_o, n_i, 2p+1) complex, t (n_i, n_i, 2p+1) complex,
+    Returns the real parts r (2p+1,), s (n_o, n_i, 2p+1), t (n_i, n_i, 2p+1) of the lag sums,
     indexed on the last axis by d + p for d = -p..p (the lag s - r).
     """
+    n_o, n_i, n_f = h.shape
     w2 = np.ones(len(theta)) if weights is None else weights**2
     r = _lag_sums(w2.astype(complex), theta, p)
-    hw = h if weights is None else h * w2[None, None, :]
-    s = _lag_sums(hw, theta, p)
-    # sum over outputs of conj(H_oi) H_oj per line, then the lag sums
-    hh = np.einsum("oik,ojk->ijk", np.conj(h), hw)
+    s = _lag_sums(h if weights is None else h * w2[None, None, :], theta, p)
+    s /= scale
+    # sum over outputs of conj(H_oi) H_oj w_k^2 per line, then the lag sums
+    if n_i == 1:  # sum_o |H_o|^2: the real and imaginary parts dotted with themselves, no copy of h
+        hv = np.ascontiguousarray(h).view(float).reshape(n_o, 2 * n_f)
+        hh = np.einsum("ok,ok->k", hv, hv).reshape(n_f, 2).sum(axis=1).astype(complex)[None, None, :]
+    else:
+        hh = np.einsum("oik,ojk->ijk", np.conj(h), h)
+    if weights is not None:
+        hh *= w2
     t = _lag_sums(hh, theta, p)
+    t /= scale * scale
     return r, s, t
 
 
@@ -254,11 +285,11 @@ def plscf(
     dt = 1.0 / (2.0 * hi)
     theta = 2 * np.pi * frf.frequency_hz[lines] * dt
     # scale the data to unit RMS: the poles do not change, the normal matrix is better scaled
-    scale = np.sqrt(np.mean(np.abs(h) ** 2))
-    h = h / scale
+    hv = h.view(float)  # the band's lines are contiguous in each row: real and imaginary parts
+    scale = float(np.sqrt(np.einsum("oik,oik->", hv, hv) / h.size))
 
     with blas_threads(1):
-        T, G = _reduced_normal_stream(h, theta, p, weights, ords)
+        T, G = _reduced_normal_stream(h, theta, p, weights, ords, scale)
         by_order = _per_order([int(n) for n in ords], T, G, n_i, dt, 2 * np.pi * lo, 2 * np.pi * hi)
     kept = sorted(by_order)
     out_poles = [by_order[n][0] for n in kept]
@@ -303,28 +334,34 @@ def _reduced_normal_matrices(h, theta, p, weights, lo, hi, ords):
     return T, dict(stream)
 
 
-def _reduced_normal_stream(h, theta, p, weights, ords):
-    """T and an iterator of (n, G_n) in ascending order n, produced while it is consumed.
+def _reduced_normal_stream(h, theta, p, weights, ords, scale=1.0):
+    """T and an iterator of (n, G_n) in ascending order n, produced while it is consumed, of the
+    data ``h / scale``.
 
-    Two worker threads (the machine has two cores; BLAS itself runs one thread) each take half
+    With a well-conditioned basis matrix (:func:`.toeplitz_gram.well_conditioned`) the FFT route
+    on one worker thread (:func:`.toeplitz_gram.fft_grams`); otherwise two worker threads (the machine has two cores; BLAS itself runs one thread) each take half
     the outputs: build their S, solve and accumulate block by block and hand over each order's
     Gram block as soon as its rows are done, so the caller's per-order work (Python-heavy root
     finding) overlaps the workers' BLAS calls (which release the GIL).  The halves' blocks are
     summed in a fixed order: the numbers do not depend on the timing.
     """
     n_o, n_i, _ = h.shape
-    r, s, t = _normal_blocks(h, theta, p, weights)
+    r, s, t = _normal_blocks(h, theta, p, weights, scale)
     np1 = p + 1
     lag = np.arange(np1)[None, :] - np.arange(np1)[:, None] + p  # [r, s] -> index of s - r
-    R = np.real(r[lag])  # (p+1, p+1), symmetric Toeplitz, positive definite
+    R = r[lag]  # (p+1, p+1), symmetric Toeplitz, positive definite
     L = np.asfortranarray(_cholesky_jittered(R))
     # S_o[r, (s, i)] = -Re s[o, i, s - r + p]: row r of every S_o is the window p-r .. 2p-r of the lags
-    c = -np.real(s)  # (n_o, n_i, 2p+1)
+    c = -s  # (n_o, n_i, 2p+1)
     K = np1 * n_i
     want = sorted({int(n) for n in ords})
     # T[(r, i), (s, j)] = Re t[s - r, i, j]
-    T = np.real(np.moveaxis(t, 2, 0)[lag])  # (p+1, p+1, n_i, n_i)
+    T = np.moveaxis(t, 2, 0)[lag]  # (p+1, p+1, n_i, n_i)
     T = np.transpose(T, (0, 2, 1, 3)).reshape(K, K)
+    Linv = inverse_factor(L)
+    if well_conditioned(L, Linv):  # the sum over outputs once, one 2-D FFT per order
+        grams = fft_grams(c, Linv, want)
+        return T, (_threaded(grams) if _WORKERS >= 2 else grams)
     parts = [c[a:b] for a, b in _halves(n_o)]
     if len(parts) == 1:
         sources = [_running_gram(L, parts[0], K, want, n_i)]

@@ -6,6 +6,8 @@ Oracles (none of them uses the fast code's tricks):
   out densely, R = Re(X^H X), S_o = -Re(X^H diag(H_o) X) (Kronecker-expanded for several
   references), T = Re(X^H diag(sum_o |H_o|^2) X), and G_n = sum_o S_o,n^T R_n^-1 S_o,n with a
   Cholesky solve of each order's own R_n (no shared factor, no running sums, no threads);
+  (both routes to G: the direct one, triangular solves and rank-k updates, and the 2-D FFT
+  convolution of the output-summed lag-sum products, :mod:`emacorr.ema.toeplitz_gram`);
 - the lag sums by the explicit sum of exp(j d theta_k) x_k (no FFT);
 - the per-order poles (Aberth seeded by the previous order, overlapping the Gram worker
   threads) by LAPACK's companion-matrix eigenvalues of every order;
@@ -24,12 +26,13 @@ from emacorr.ema import plscf
 from emacorr.ema.roots import companion_roots
 
 P = sys.modules["emacorr.ema.plscf"]
+TG = sys.modules["emacorr.ema.toeplitz_gram"]
 
 
-def _random_problem(n_o, n_i, n_f, seed):
+def _random_problem(n_o, n_i, n_f, seed, first_line=40):
     rng = np.random.default_rng(seed)
     h = rng.standard_normal((n_o, n_i, n_f)) + 1j * rng.standard_normal((n_o, n_i, n_f))
-    f = np.arange(40, 40 + n_f) * 0.5  # on the df grid from 0 Hz: the FFT path is taken
+    f = np.arange(first_line, first_line + n_f) * 0.5  # on the df grid from 0 Hz: the FFT lag sums
     theta = 2 * np.pi * f * (1.0 / (2.0 * f[-1]))
     return h, theta
 
@@ -57,13 +60,21 @@ def _dense_reference(h, theta, p, orders):
     return T, G
 
 
+def _force_route(monkeypatch, route):
+    """Take the FFT route ("fft") or the direct one ("direct") whatever the conditioning."""
+    monkeypatch.setattr(P, "well_conditioned", lambda L, Linv: route == "fft")
+
+
+@pytest.mark.parametrize("route", ["direct", "fft"])
 @pytest.mark.parametrize("n_i", [1, 2])
 @pytest.mark.parametrize("workers", [1, 2])
-def test_reduced_normal_matrices_equal_dense_definition(n_i, workers, monkeypatch):
-    """T and every order's G_n = sum_o S_o^T R_n^-1 S_o from the fast path (one Cholesky factor,
-    in-place dtrsm, segment-wise dsyrk, two output halves on threads) equal the dense
-    definition with a separate Cholesky solve per order, to 1e-11 relative."""
+def test_reduced_normal_matrices_equal_dense_definition(n_i, workers, route, monkeypatch):
+    """T and every order's G_n = sum_o S_o^T R_n^-1 S_o from either fast route (direct: one
+    Cholesky factor, in-place dtrsm, segment-wise dsyrk, two output halves on threads; FFT: one
+    2-D convolution per order) equal the dense definition with a separate Cholesky solve per
+    order, to 1e-11 relative (here cond(R) is about 7e2, below the FFT route's limit)."""
     monkeypatch.setattr(P, "_WORKERS", workers)
+    _force_route(monkeypatch, route)
     h, theta = _random_problem(n_o=21, n_i=n_i, n_f=160, seed=3 + n_i)
     p = 24
     orders = [2, 3, 7, 12, 24]
@@ -77,13 +88,56 @@ def test_reduced_normal_matrices_equal_dense_definition(n_i, workers, monkeypatc
         np.testing.assert_array_equal(G[n], G[n].T)
 
 
-def test_fft_lag_sums_equal_explicit_sums():
-    """The FFT lag sums (scipy.fft, unscaled inverse transform on the z-circle grid) equal the
-    explicit sum over lines of exp(j d theta_k) x_k for d = -p..p, to 1e-12 relative."""
+@pytest.mark.parametrize("n_i", [1, 2])
+def test_fft_route_equals_dense_definition_across_transform_classes(n_i):
+    """Orders 2..60 (several transform sizes, :func:`toeplitz_gram._classes`) on a nearly full arc
+    (cond(R) about 1e2, so plscf takes the FFT route by itself): T and every G_n equal the dense
+    definition to 1e-12 relative."""
+    h, theta = _random_problem(n_o=9, n_i=n_i, n_f=300, seed=7, first_line=2)
+    p = 60
+    orders = list(range(2, 61, 2)) + [9, 31]
+    assert len(TG._classes(sorted(orders))) >= 3
+    T, G = P._reduced_normal_matrices(h, theta, p, None, 0.0, 1.0, orders)
+    T_ref, G_ref = _dense_reference(h, theta, p, sorted(orders))
+    np.testing.assert_allclose(T, T_ref, rtol=0, atol=1e-12 * np.abs(T_ref).max())
+    for n in orders:
+        np.testing.assert_allclose(G[n], G_ref[n], rtol=0, atol=1e-12 * np.abs(G_ref[n]).max())
+
+
+def test_fft_route_only_while_the_basis_is_well_conditioned(monkeypatch):
+    """The FFT route's rounding grows with cond(R): plscf takes it only up to MAX_CONDITION.  Just
+    below the limit (cond about 5e3) its G_n equal the direct route's to 1e-12 relative; a band
+    whose basis is ill conditioned (cond about 2e8) takes the direct route."""
+
+    def route_and_grams(first_line, p, route=None):
+        h, theta = _random_problem(n_o=9, n_i=1, n_f=300, seed=13, first_line=first_line)
+        L = P._cholesky_jittered(P._lag_sums(np.ones(300, complex), theta, p)[
+            np.arange(p + 1)[None, :] - np.arange(p + 1)[:, None] + p])
+        fast = TG.well_conditioned(L, TG.inverse_factor(L))
+        if route is not None:
+            _force_route(monkeypatch, route)
+        return fast, P._reduced_normal_matrices(h, theta, p, None, 0.0, 1.0, range(2, p + 1, 2))[1]
+
+    assert route_and_grams(40, 60)[0] is False
+    fast, G_fft = route_and_grams(40, 30, "fft")
+    assert fast is True
+    _fast, G_direct = route_and_grams(40, 30, "direct")
+    for n in G_direct:
+        np.testing.assert_allclose(G_fft[n], G_direct[n], rtol=0, atol=1e-12 * np.abs(G_direct[n]).max())
+
+
+@pytest.mark.parametrize("arc", ["upper half circle", "beyond pi"])
+def test_fft_lag_sums_equal_explicit_sums(arc):
+    """The FFT lag sums (scipy.fft, unscaled inverse transform on the z-circle grid: a real one of
+    the Hermitian extension when the lines lie on the upper half circle, plscf's case; a complex
+    one otherwise) equal the real part of the explicit sum over lines of exp(j d theta_k) x_k for
+    d = -p..p, to 1e-12 relative."""
     h, theta = _random_problem(n_o=7, n_i=2, n_f=300, seed=11)
+    if arc == "beyond pi":
+        theta = theta * 1.5
     p = 40
     fast = P._lag_sums(h, theta, p)
-    ref = h @ np.exp(1j * np.outer(theta, np.arange(-p, p + 1)))
+    ref = np.real(h @ np.exp(1j * np.outer(theta, np.arange(-p, p + 1))))
     np.testing.assert_allclose(fast, ref, rtol=0, atol=1e-12 * np.abs(ref).max())
 
 
@@ -120,8 +174,10 @@ def test_aberth_roots_equal_companion_eigenvalues_to_order_120(one_reference, mo
             assert np.max(np.abs(a - b) / np.abs(b)) < 1e-9
 
 
-def test_worker_failure_reaches_the_caller(monkeypatch):
-    """An exception inside a Gram worker thread is raised by plscf (no hang, no partial result)."""
+@pytest.mark.parametrize("route", ["direct", "fft"])
+def test_worker_failure_reaches_the_caller(route, monkeypatch):
+    """An exception inside a Gram worker thread (either route) is raised by plscf (no hang, no
+    partial result)."""
     from emacorr import Dofs, FRFSet
 
     h, _theta = _random_problem(n_o=12, n_i=1, n_f=200, seed=2)
@@ -132,6 +188,8 @@ def test_worker_failure_reaches_the_caller(monkeypatch):
     def boom(*args, **kwargs):
         raise FloatingPointError("injected")
 
+    _force_route(monkeypatch, route)
     monkeypatch.setattr(P, "_trsm_block", boom)
+    monkeypatch.setattr(TG, "_classes", boom)
     with pytest.raises(FloatingPointError, match="injected"):
         plscf(frf, orders=range(2, 21, 2))
