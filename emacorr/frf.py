@@ -104,12 +104,16 @@ class FRFSet:
         """The lines with ``f_lo_hz <= f <= f_hi_hz``."""
         if not f_hi_hz > f_lo_hz:
             raise ParameterError(f"band: expected f_hi_hz > f_lo_hz, found {f_lo_hz:g}..{f_hi_hz:g} Hz")
-        keep = (self.frequency_hz >= f_lo_hz) & (self.frequency_hz <= f_hi_hz)
-        if not np.any(keep):
+        f = self.frequency_hz
+        # the axis is increasing: the band is one run of lines, taken as a slice (a C-ordered copy
+        # follows, where a boolean mask on the last axis can leave the copy in another memory order)
+        a, b = int(np.searchsorted(f, f_lo_hz, side="left")), int(np.searchsorted(f, f_hi_hz, side="right"))
+        if b <= a:
             raise ParameterError(
                 f"band {f_lo_hz:g}..{f_hi_hz:g} Hz: no line of {self.name or 'the FRF set'} lies in it "
                 f"(data cover {self.frequency_hz[0]:g}..{self.frequency_hz[-1]:g} Hz)"
             )
+        keep = slice(a, b)
         return replace(
             self,
             frequency_hz=self.frequency_hz[keep],

@@ -22,9 +22,12 @@ __all__ = ["cmif", "mif"]
 
 def cmif(frf: FRFSet) -> np.ndarray:
     """(min(n_o, n_i), n_f) singular values of H at each line, largest first (FRF units)."""
-    h = np.transpose(np.asarray(frf.data), (2, 0, 1))  # (n_f, n_o, n_i)
-    if h.shape[2] == 1:
-        return np.linalg.norm(h[:, :, 0], axis=1)[None, :]
+    d = np.asarray(frf.data)
+    if d.shape[1] == 1:  # the norm over the outputs per line: real and imaginary parts squared and summed
+        n_o, _, n_f = d.shape
+        x = np.ascontiguousarray(d).view(float).reshape(n_o, 2 * n_f)
+        return np.sqrt(np.einsum("ok,ok->k", x, x).reshape(n_f, 2).sum(axis=1))[None, :]
+    h = np.transpose(d, (2, 0, 1))  # (n_f, n_o, n_i)
     # the singular values of H are the sqrt of the eigenvalues of H^H H (n_i x n_i): cheap for few references
     g = np.einsum("foi,foj->fij", np.conj(h), h)
     ev = np.linalg.eigvalsh(g)[:, ::-1]
