@@ -285,8 +285,7 @@ def plscf(
     dt = 1.0 / (2.0 * hi)
     theta = 2 * np.pi * frf.frequency_hz[lines] * dt
     # scale the data to unit RMS: the poles do not change, the normal matrix is better scaled
-    hv = h.view(float)  # the band's lines are contiguous in each row: real and imaginary parts
-    scale = float(np.sqrt(np.einsum("oik,oik->", hv, hv) / h.size))
+    scale = float(np.sqrt(_sum_sq(h) / h.size))
 
     with blas_threads(1):
         T, G = _reduced_normal_stream(h, theta, p, weights, ords, scale)
@@ -303,6 +302,15 @@ def plscf(
         n_references=n_i,
         dt_s=dt,
     )
+
+
+def _sum_sq(h: np.ndarray) -> float:
+    """sum |h|^2 of complex ``h``: its real and imaginary parts dotted with themselves when the last
+    axis is contiguous (no temporary), otherwise from the parts."""
+    if h.strides[-1] == h.itemsize:
+        hv = h.view(h.real.dtype)
+        return float(np.einsum("...k,...k->...", hv, hv).sum())
+    return float(np.sum(h.real**2 + h.imag**2))
 
 
 def _cholesky_jittered(R: np.ndarray) -> np.ndarray:

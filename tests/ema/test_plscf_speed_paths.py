@@ -193,3 +193,11 @@ def test_worker_failure_reaches_the_caller(route, monkeypatch):
     monkeypatch.setattr(TG, "_classes", boom)
     with pytest.raises(FloatingPointError, match="injected"):
         plscf(frf, orders=range(2, 21, 2))
+
+
+def test_sum_of_squares_for_any_memory_order():
+    """The data scale sum |h|^2 (a real dot product when the lines are contiguous, the parts
+    otherwise) equals numpy's for a C-ordered band view and for data stored in another order."""
+    h, _theta = _random_problem(n_o=5, n_i=2, n_f=60, seed=4)
+    for x in (h[..., 3:50], np.asfortranarray(h), np.ascontiguousarray(np.transpose(h, (2, 0, 1))).transpose(1, 2, 0)):
+        assert P._sum_sq(x) == pytest.approx(float(np.sum(np.abs(x) ** 2)), rel=1e-13)
