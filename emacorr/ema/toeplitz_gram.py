@@ -21,7 +21,8 @@ This replaces ``n_o`` triangular solves and rank-``n_o`` updates of ``(p+1) n_i`
 (about ``2 n_o n_i^2 p^3`` flops) by about ``n_orders`` FFTs of ``n_i^2 N^2`` points.  It is
 as accurate as the direct route only while ``R`` is well conditioned: the convolution adds
 ``K_n``'s entries before the data cancel them, so its rounding errors grow with ``cond(R)``
-(narrow bands, where the basis is nearly rank-deficient, see :func:`.plscf._cholesky_jittered`).
+(bands that start well above 0 Hz, where the basis is nearly rank-deficient at high orders, see
+:func:`.plscf._cholesky_jittered`).
 :func:`well_conditioned` decides; the caller falls back to the direct route otherwise.
 """
 
@@ -33,9 +34,10 @@ import scipy.linalg as sla
 
 __all__ = ["MAX_CONDITION", "fft_grams", "inverse_factor", "well_conditioned"]
 
-#: largest ``R[0, 0] trace(R^-1)`` (an upper bound of cond(R), within a factor p + 1) for which the
-#: FFT route is taken; its relative rounding error in G is about 1e-16 times this (measured:
-#: 2e-15 at 2e2 on the full arc)
+#: largest ``R[0, 0] trace(R^-1)`` (within a factor p + 1 of cond(R) either way: R's diagonal is
+#: constant) for which the FFT route is taken.  Measured relative difference of G from the direct
+#: route on the benchmark's FRFs: 1e-15 at 2e2 (full arc), 4e-13 at 4e5, 5e-11 at 2e7, 6e-6 at
+#: 2e12 (about 1e-18 times it once it exceeds 1e3); at this limit about 1e-14.
 MAX_CONDITION = 1e4
 
 #: a class of orders shares one transform size; a new class starts when the next order exceeds
