@@ -89,7 +89,7 @@ class RigSpec:
 
 _RUN_KEYS = {"speeds_rpm", "record_revolutions", "max_runin_revolutions", "min_runin_revolutions", "periodic_tolerance",
              "min_steps_per_mesh_cycle", "steps_per_rev", "rotor_mode_cutoff_hz", "rotor_damping_ratio", "workers",
-             "initial", "stability_safety"}
+             "initial", "stability_safety", "integrator"}
 _TOP = {"name", "run", "casing", "shafts", "bearings", "meshes", "drive", "imbalances", "bows"}
 
 
@@ -125,7 +125,7 @@ def load_rig(path: str | Path | None = None) -> RigSpec:
     speeds = parse_speeds(run.get("speeds_rpm", "500:6000:250"), name=f"{src}: run.speeds_rpm")
     kw = {k: run[k] for k in ("record_revolutions", "max_runin_revolutions", "min_runin_revolutions",
                               "periodic_tolerance", "min_steps_per_mesh_cycle", "steps_per_rev", "initial",
-                              "stability_safety") if k in run}
+                              "stability_safety", "integrator") if k in run}
     try:
         opts = RunOptions(**kw)
     except ParameterError as exc:

@@ -160,7 +160,8 @@ def residual_tables(tabs, R, law: ResidualLaw):
 
 
 def residual_mesh_forces(law: ResidualLaw, tabs, hidx, L: np.ndarray, Ld: np.ndarray, a: np.ndarray,
-                         G4s: np.ndarray, D: np.ndarray, W: np.ndarray, cd1=None, sforce=None, Ls=None) -> np.ndarray:
+                         G4s: np.ndarray, D: np.ndarray, W: np.ndarray, cd1=None, sforce=None, Ls=None,
+                         coeffs: np.ndarray | None = None) -> np.ndarray:
     """Mesh forces with residual flexibility: per mesh the implicit contact law
     ``D = L + rho(G4(D))`` solved exactly for its own static compliance, the other meshes'
     contributions from their latest forces (one Gauss-Seidel pass per stage).
@@ -173,7 +174,9 @@ def residual_mesh_forces(law: ResidualLaw, tabs, hidx, L: np.ndarray, Ld: np.nda
     passes it on to the dynamic coordinates (the first generalised force is
     ``k_m (D - delta_0 - h' q) - W``, condense.py).  Adds the generalised mesh forces to ``a`` (B, n)
     and writes the stiffened generalised forces ``G4s`` (B, n_m, 4), the compressions ``D`` and
-    normal forces ``W`` (B, n_m) in place.  Returns ``a``."""
+    normal forces ``W`` (B, n_m) in place.  Returns ``a``.  With ``coeffs`` (B, n_m, 4) given, the
+    generalised forces are written there instead (coefficients of the rows ``Map`` of each mesh;
+    the exponential integrator projects them itself) and ``a`` is not touched."""
     nm = len(tabs)
     for j, tab in enumerate(tabs):
         Lj = L[:, j]
@@ -193,5 +196,8 @@ def residual_mesh_forces(law: ResidualLaw, tabs, hidx, L: np.ndarray, Ld: np.nda
             G4[:, 0] += km * Ls[:, j]
         if sforce is not None:
             G4[:, 0] += sforce[:, j]
-        a += G4 @ tab.Map
+        if coeffs is not None:
+            coeffs[:, j] = G4
+        else:
+            a += G4 @ tab.Map
     return a

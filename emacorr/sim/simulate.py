@@ -30,11 +30,15 @@ from .._blas import blas_threads
 from .._validate import integer_at_least
 from ..errors import EmacorrWarning, ParameterError
 from .harmonic import harmonic_solution, static_solution
+from .expint import ExponentialIntegrator, exponential_supported, plan_exponential
 from .integrate import Integrator, StepPlan, plan_steps
 from .spectra import amplitude_spectrum, order_amplitude
 from .system import LinearSystem
 
-__all__ = ["RunOptions", "SimulationResult", "dynamic_factor", "nominal_mesh_forces", "run_batch", "system_period_revs"]
+__all__ = ["INTEGRATORS", "RunOptions", "make_plan", "uses_exponential", "SimulationResult", "dynamic_factor", "nominal_mesh_forces", "run_batch", "system_period_revs"]
+
+
+INTEGRATORS = ("auto", "etdrk4", "rk4")
 
 
 @dataclass(frozen=True)
@@ -48,6 +52,7 @@ class RunOptions:
     initial: str = "harmonic"
     stability_safety: float = 0.9
     harmonic_split: bool = True
+    integrator: str = "auto"
 
     def __post_init__(self) -> None:
         for k in ("record_revolutions", "max_runin_revolutions", "min_steps_per_mesh_cycle"):
@@ -60,6 +65,8 @@ class RunOptions:
         sf = float(self.stability_safety)
         if not (np.isfinite(sf) and 0 < sf <= 1):
             raise ParameterError(f"stability_safety: expected 0 < safety <= 1, found {self.stability_safety}")
+        if self.integrator not in INTEGRATORS:
+            raise ParameterError(f"integrator: expected one of {list(INTEGRATORS)}, found {self.integrator!r}")
         if self.initial not in ("harmonic", "static"):
             raise ParameterError(f"initial: expected 'harmonic' or 'static', found {self.initial!r}")
 
@@ -184,6 +191,31 @@ def _initial_state(msys: LinearSystem, rpm: np.ndarray, initial: str):
     return u0, q, v
 
 
+def uses_exponential(msys: LinearSystem, options: RunOptions) -> bool:
+    """Whether ``options.integrator`` runs ``msys`` with ETDRK4 (:mod:`emacorr.sim.expint`): ``"auto"``
+    does when the meshes carry residual flexibility (the default model) or there is none, else RK4."""
+    if options.integrator == "rk4":
+        return False
+    ok = exponential_supported(msys)
+    if options.integrator == "etdrk4" and not ok:
+        raise ParameterError("integrator: 'etdrk4' needs residual flexibility at the meshes (model.reduce with the "
+                             "rotor residual); this system has none: use 'rk4' or 'auto'")
+    return ok
+
+
+def make_plan(msys: LinearSystem, speeds_rpm, options: RunOptions, *, eigenvalues=None,
+              verify: bool = True) -> StepPlan:
+    """The step plan of one batch for the integrator ``options`` choose (:func:`uses_exponential`);
+    ``verify=False``: ETDRK4's estimate without the stability confirmation (``plan_exponential``)."""
+    if uses_exponential(msys, options):
+        return plan_exponential(msys, speeds_rpm, steps_per_rev=options.steps_per_rev,
+                                min_steps_per_mesh_cycle=options.min_steps_per_mesh_cycle,
+                                safety=options.stability_safety, verify=verify)
+    return plan_steps(msys, speeds_rpm, steps_per_rev=options.steps_per_rev,
+                      min_steps_per_mesh_cycle=options.min_steps_per_mesh_cycle,
+                      safety=options.stability_safety, eigenvalues=eigenvalues)
+
+
 def run_batch(msys: LinearSystem, speeds_rpm, options: RunOptions = RunOptions(), *,
               plan: StepPlan | None = None) -> SimulationResult:
     """Integrate a batch of constant speeds (one process); see the module docstring."""
@@ -195,12 +227,11 @@ def _run_batch(msys, speeds_rpm, options, plan):
     t_start = time.perf_counter()
     rpm = np.asarray(speeds_rpm, float).reshape(-1)
     if plan is None:
-        plan = plan_steps(msys, rpm, steps_per_rev=options.steps_per_rev,
-                          min_steps_per_mesh_cycle=options.min_steps_per_mesh_cycle,
-                          safety=options.stability_safety)
+        plan = make_plan(msys, rpm, options)
     p = system_period_revs(msys.harmonic_ratio)
     N = plan.steps_per_rev
-    it = Integrator(msys, rpm, plan, period_revs=p, harmonic_split=options.harmonic_split)
+    cls = ExponentialIntegrator if uses_exponential(msys, options) else Integrator
+    it = cls(msys, rpm, plan, period_revs=p, harmonic_split=options.harmonic_split)
     u0, q, v = _initial_state(msys, rpm, "static" if it.split else options.initial)
     it.set_state(q, v)
     B = len(rpm)

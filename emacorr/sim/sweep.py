@@ -21,8 +21,8 @@ import numpy as np
 from .._blas import blas_threads
 from .._progress import progress
 from ..errors import EmacorrWarning, MissingDependencyError, ParameterError
-from .integrate import plan_steps, speed_eigenvalues
-from .simulate import RunOptions, SimulationResult, dynamic_factor, run_batch
+from .integrate import speed_eigenvalues
+from .simulate import RunOptions, SimulationResult, dynamic_factor, make_plan, run_batch, uses_exponential
 from .system import LinearSystem
 
 __all__ = ["SweepResult", "merge_results", "split_speeds", "sweep"]
@@ -34,15 +34,14 @@ def split_speeds(msys: LinearSystem, rpm: np.ndarray, groups: int, options: RunO
     """Contiguous groups of the sorted speeds minimising the estimated slowest-group cost,
     with each group's step plan: list of ``(speeds, plan)``."""
     rpm = np.sort(np.asarray(rpm, float))
-    lams = speed_eigenvalues(msys, rpm)
+    lams = None if uses_exponential(msys, options) else speed_eigenvalues(msys, rpm)
 
-    def plan_of(i, j):
-        return plan_steps(msys, rpm[i:j], steps_per_rev=options.steps_per_rev,
-                          min_steps_per_mesh_cycle=options.min_steps_per_mesh_cycle,
-                          safety=options.stability_safety, eigenvalues=lams[i:j])
+    def plan_of(i, j, verify=False):
+        # candidates are estimated; the chosen groups' plans are verified (ETDRK4's stability check)
+        return make_plan(msys, rpm[i:j], options, eigenvalues=None if lams is None else lams[i:j], verify=verify)
 
     if groups <= 1 or len(rpm) == 1:
-        return [(rpm, plan_of(0, len(rpm)))]
+        return [(rpm, plan_of(0, len(rpm), True))]
     groups = min(groups, len(rpm))
     if groups == 2:
         best, cut = None, 1
@@ -52,9 +51,9 @@ def split_speeds(msys: LinearSystem, rpm: np.ndarray, groups: int, options: RunO
             cost = max(a * (_C0 + _C1 * i), b * (_C0 + _C1 * (len(rpm) - i)))
             if best is None or cost < best:
                 best, cut = cost, i
-        return [(rpm[:cut], plan_of(0, cut)), (rpm[cut:], plan_of(cut, len(rpm)))]
+        return [(rpm[:cut], plan_of(0, cut, True)), (rpm[cut:], plan_of(cut, len(rpm), True))]
     bounds = np.cumsum([0] + [len(g) for g in np.array_split(rpm, groups)])
-    return [(rpm[a:b], plan_of(a, b)) for a, b in itertools.pairwise(bounds) if b > a]
+    return [(rpm[a:b], plan_of(a, b, True)) for a, b in itertools.pairwise(bounds) if b > a]
 
 
 def _pool_context():
