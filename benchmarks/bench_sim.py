@@ -106,7 +106,7 @@ def run_ross(rpm: float, counts=(100, 600)) -> dict:
 def run_emacorr() -> dict:
     from emacorr._blas import blas_threads
     from emacorr.sim.config import build_rig, load_rig
-    from emacorr.sim.integrate import Integrator, plan_steps
+    from emacorr.sim.integrate import Integrator
     from emacorr.sim.model import assemble, reduce
     from emacorr.sim.sweep import sweep
 
@@ -127,29 +127,42 @@ def run_emacorr() -> dict:
     out["casing_f_hi_hz"] = casing_band_hz(spec)
     out["rotor_cutoff_hz"] = spec.rotor_mode_cutoff_hz
     out["n_physical_rotor_dof"] = len(msys.rotor_labels)
-    # per-step cost, one speed (1500 rpm) and a batch of 23 speeds
-    for label, speeds in (("single", np.array([1500.0])), ("batch23", spec.speeds_rpm)):
-        plan = plan_steps(msys, speeds)
-        it = Integrator(msys, speeds, plan)
-        it.set_state(np.zeros(msys.n), np.zeros(msys.n))
-        n = 3000
-        with blas_threads(1):
-            it.run(200)
-            t0 = time.perf_counter()
-            it.run(n)
-            el = time.perf_counter() - t0
-        out[label] = {"speeds": len(speeds), "us_per_batched_step": 1e6 * el / n,
-                      "us_per_speed_step": 1e6 * el / n / len(speeds), "steps_per_rev": plan.steps_per_rev}
-    t0 = time.perf_counter()
-    res = sweep(msys, spec.speeds_rpm, spec.run, workers=2)
-    out["sweep_s"] = time.perf_counter() - t0
-    out["sweep_groups"] = [{"speeds": [float(g.speeds_rpm[0]), float(g.speeds_rpm[-1])], "n": len(g.speeds_rpm),
-                            "steps_per_rev": g.steps_per_rev, "runin_revs": g.runin_revolutions,
-                            "record_revs": g.record_revolutions, "steps": g.steps_total, "elapsed_s": g.elapsed_s,
-                            "periodic": bool(np.all(g.periodic))} for g in res.groups]
-    out["sweep_speed_steps"] = res.speed_steps_total
-    amp = res.mesh_amplitude(1)
-    out["mesh_amp_peak_rpm"] = {s: float(res.speeds_rpm[np.argmax(amp[:, i])]) for i, s in enumerate(res.sensor_names)}
+    # per-step cost, one speed (1500 rpm) and a batch of 23 speeds, with both integrators
+    from dataclasses import replace
+
+    from emacorr.sim.expint import ExponentialIntegrator
+    from emacorr.sim.simulate import make_plan
+
+    classes = {"etdrk4": ExponentialIntegrator, "rk4": Integrator}
+    for integ, cls in classes.items():
+        opts = replace(spec.run, integrator=integ)
+        for label, speeds in (("single", np.array([1500.0])), ("batch23", spec.speeds_rpm)):
+            plan = make_plan(msys, speeds, opts)
+            it = cls(msys, speeds, plan, harmonic_split=True)
+            it.set_state(np.zeros(msys.n), np.zeros(msys.n))
+            n = 3000
+            with blas_threads(1):
+                it.run(200)
+                t0 = time.perf_counter()
+                it.run(n)
+                el = time.perf_counter() - t0
+            out[f"{label}_{integ}"] = {"speeds": len(speeds), "us_per_batched_step": 1e6 * el / n,
+                                       "us_per_speed_step": 1e6 * el / n / len(speeds),
+                                       "steps_per_rev": plan.steps_per_rev}
+        t0 = time.perf_counter()
+        res = sweep(msys, spec.speeds_rpm, opts, workers=2)
+        out[f"sweep_s_{integ}"] = time.perf_counter() - t0
+        out[f"sweep_groups_{integ}"] = [
+            {"speeds": [float(g.speeds_rpm[0]), float(g.speeds_rpm[-1])], "n": len(g.speeds_rpm),
+             "steps_per_rev": g.steps_per_rev, "runin_revs": g.runin_revolutions, "record_revs": g.record_revolutions,
+             "steps": g.steps_total, "elapsed_s": g.elapsed_s, "periodic": bool(np.all(g.periodic))} for g in res.groups]
+        amp = res.mesh_amplitude(1)
+        out[f"mesh_amp_{integ}"] = amp
+        out[f"mesh_amp_peak_rpm_{integ}"] = {s: float(res.speeds_rpm[np.argmax(amp[:, i])])
+                                             for i, s in enumerate(res.sensor_names)}
+    a, b = out.pop("mesh_amp_etdrk4"), out.pop("mesh_amp_rk4")
+    big = b > 0.01 * np.max(b, axis=0, keepdims=True)
+    out["mesh_line_max_rel_diff"] = float(np.max(np.abs(a / np.where(big, b, 1.0) - 1)[big]))
     return out
 
 
@@ -166,31 +179,38 @@ def write_md(em: dict, ross: dict | None, path: Path, cmd: str) -> None:
              "tooth-pair mesh (ISO 6336 stiffness along the path, 23/25 um tip relief, contact loss, mu = 0.05); "
              "casing build (FE housing + band eigen-solution) "
              f"{em['casing_build_s']:.1f} s, model assembly + reduction {em['model_s']:.2f} s (not in the sweep time).", ""]
-    lines += ["| quantity | emacorr | ROSS 2.3 | ratio |", "|---|---|---|---|"]
-    single = em["single"]["us_per_batched_step"] / 1e3
-    batch = em["batch23"]["us_per_speed_step"] / 1e3
+    lines += ["| quantity | emacorr ETDRK4 (default) | emacorr RK4 | ROSS 2.3 | ratio ROSS / ETDRK4 |", "|---|---|---|---|---|"]
+    single = em["single_etdrk4"]["us_per_batched_step"] / 1e3
+    single4 = em["single_rk4"]["us_per_batched_step"] / 1e3
+    batch = em["batch23_etdrk4"]["us_per_speed_step"] / 1e3
+    batch4 = em["batch23_rk4"]["us_per_speed_step"] / 1e3
     if ross:
         rt = ross["tvms"]["ms_per_step"]
         _n1, n2 = ross["tvms"]["counts"]
         tot = 1e3 * ross["tvms"]["elapsed_s"][1] / n2
-        1e3 * ross["constant"]["elapsed_s"][1] / n2
-        lines.append(f"| cost per step, one speed, time-varying mesh, marginal (ms) | {single:.3f} | {rt:.2f} | {rt / single:.1f}x lower |")
-        lines.append(f"| same, ROSS total time / steps incl. its set-up, {n2} steps (ms) | {single:.3f} | {tot:.2f} | {tot / single:.1f}x lower |")
-        lines.append(f"| cost per speed-step in a 23-speed batch (ms) | {batch:.4f} | {rt:.2f} (marginal) | {rt / batch:.0f}x lower |")
-        lines.append(f"| ROSS Newmark with constant mesh stiffness, marginal (ms/step) | - | "
+        lines.append(f"| cost per step, one speed, time-varying mesh, marginal (ms) | {single:.3f} | {single4:.3f} | {rt:.2f} | {rt / single:.1f}x lower |")
+        lines.append(f"| same, ROSS total time / steps incl. its set-up, {n2} steps (ms) | {single:.3f} | {single4:.3f} | {tot:.2f} | {tot / single:.1f}x lower |")
+        lines.append(f"| cost per speed-step in a 23-speed batch (ms) | {batch:.4f} | {batch4:.4f} | {rt:.2f} (marginal) | {rt / batch:.0f}x lower |")
+        lines.append(f"| ROSS Newmark with constant mesh stiffness, marginal (ms/step) | - | - | "
                      f"{ross['constant']['ms_per_step']:.2f} | |")
     else:
-        lines.append(f"| cost per step, one speed (ms) | {single:.3f} | not run | |")
-        lines.append(f"| cost per speed-step, 23-speed batch (ms) | {batch:.4f} | not run | |")
+        lines.append(f"| cost per step, one speed (ms) | {single:.3f} | {single4:.3f} | not run | |")
+        lines.append(f"| cost per speed-step, 23-speed batch (ms) | {batch:.4f} | {batch4:.4f} | not run | |")
+    lines.append(f"| steps per revolution at 1500 rpm alone | {em['single_etdrk4']['steps_per_rev']} | "
+                 f"{em['single_rk4']['steps_per_rev']} | | |")
     lines.append(f"| 23-speed sweep 500-6000 rpm, 20 recorded revolutions each + run-in, 2 processes (s) | "
-                 f"{em['sweep_s']:.1f} | | target <= 30 s |")
-    lines += ["", "Sweep groups (one batched integration each, one process each):", "",
-              "| speeds (rpm) | n | steps/rev | run-in revs | recorded revs | steps | time (s) | periodic |",
-              "|---|---|---|---|---|---|---|---|"]
-    for g in em["sweep_groups"]:
-        lines.append(f"| {g['speeds'][0]:.0f}-{g['speeds'][1]:.0f} | {g['n']} | {g['steps_per_rev']} | {g['runin_revs']} | "
-                     f"{g['record_revs']} | {g['steps']} | {g['elapsed_s']:.1f} | {g['periodic']} |")
-    lines += ["", f"Speed of the mesh-frequency response peak per sensor: {em['mesh_amp_peak_rpm']}.", "",
+                 f"{em['sweep_s_etdrk4']:.1f} | {em['sweep_s_rk4']:.1f} | | target <= 30 s |")
+    lines += ["", f"Mesh-frequency lines of the two sweeps (all sensors and speeds, lines above 1 % of the sensor's "
+              f"largest): largest relative difference ETDRK4 / RK4 {em['mesh_line_max_rel_diff']:.2%}.", ""]
+    for integ in ("etdrk4", "rk4"):
+        lines += [f"Sweep groups, {integ.upper()} (one batched integration each, one process each):", "",
+                  "| speeds (rpm) | n | steps/rev | run-in revs | recorded revs | steps | time (s) | periodic |",
+                  "|---|---|---|---|---|---|---|---|"]
+        for g in em[f"sweep_groups_{integ}"]:
+            lines.append(f"| {g['speeds'][0]:.0f}-{g['speeds'][1]:.0f} | {g['n']} | {g['steps_per_rev']} | {g['runin_revs']} | "
+                         f"{g['record_revs']} | {g['steps']} | {g['elapsed_s']:.1f} | {g['periodic']} |")
+        lines.append("")
+    lines += [f"Speed of the mesh-frequency response peak per sensor (ETDRK4): {em['mesh_amp_peak_rpm_etdrk4']}.", "",
               "ROSS model: two 8-element 30 mm steel shafts (Timoshenko, gyroscopic), 28/28 GearElementTVMS "
               "(module 3.175 mm, face 6.35 mm, 20 deg), bearings 2e8 N/m, 108 DOF, no casing; "
               "`MultiRotor.run_time_response(..., method='newmark')` at 1500 rpm, dt = mesh period / 50; marginal cost from runs of "

@@ -29,13 +29,13 @@ import numpy as np
 from .._blas import blas_threads
 from .._validate import integer_at_least
 from ..errors import EmacorrWarning, ParameterError
-from .harmonic import harmonic_solution, static_solution
 from .expint import ExponentialIntegrator, exponential_supported, plan_exponential
+from .harmonic import harmonic_solution, static_solution
 from .integrate import Integrator, StepPlan, plan_steps
 from .spectra import amplitude_spectrum, order_amplitude
 from .system import LinearSystem
 
-__all__ = ["INTEGRATORS", "RunOptions", "make_plan", "uses_exponential", "SimulationResult", "dynamic_factor", "nominal_mesh_forces", "run_batch", "system_period_revs"]
+__all__ = ["INTEGRATORS", "RunOptions", "SimulationResult", "dynamic_factor", "make_plan", "nominal_mesh_forces", "run_batch", "system_period_revs", "uses_exponential"]
 
 
 INTEGRATORS = ("auto", "etdrk4", "rk4")

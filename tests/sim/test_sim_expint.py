@@ -17,8 +17,7 @@ import pytest
 from simrigs import two_shaft
 
 from emacorr.errors import ParameterError
-from emacorr.sim.expint import (_modal_parts, amplification_radius, etdrk4_coefficients, phi_functions,
-                                plan_exponential)
+from emacorr.sim.expint import _modal_parts, amplification_radius, etdrk4_coefficients, phi_functions, plan_exponential
 from emacorr.sim.model import assemble, reduce
 from emacorr.sim.simulate import RunOptions, run_batch
 
@@ -52,8 +51,8 @@ def test_etdrk4_step_is_exact_for_a_damped_oscillator_under_constant_load():
     z = np.zeros(1, complex)
     for _ in range(100):
         a = E2 * z + Q * Nz
-        b = E2 * z + Q * Nz
-        c = E2 * a + Q * (2 * Nz - Nz)
+        E2 * z + Q * Nz
+        E2 * a + Q * (2 * Nz - Nz)
         z = E * z + f1 * Nz + 2 * f2 * (Nz + Nz) + f3 * Nz
     t = 100 * h
     wd = w * math.sqrt(1 - zeta**2)
@@ -69,7 +68,7 @@ def test_modal_parts_halving_reconstructs_the_state():
     K = np.diag(rng.uniform(1e4, 1e8, 6))
     C = 0.01 * np.sqrt(K) + 1e-3 * rng.standard_normal((6, 6))
     lam, Vw, Vinv = _modal_parts(K, C)
-    lam_f, V, _ = _modal_parts(K, C, halve=False)
+    lam_f, _V, _ = _modal_parts(K, C, halve=False)
     assert len(lam) == 6 and len(lam_f) == 12
     y = rng.standard_normal(12)
     np.testing.assert_allclose((Vw @ (Vinv @ y)).real, y, atol=1e-9 * np.abs(y).max())
