@@ -1,5 +1,9 @@
 """Batched fixed-step RK4 in modal coordinates (Eqs. 18-19), many speeds at once.
 
+The default model (residual flexibility at the meshes) runs with the exponential integrator of
+:mod:`emacorr.sim.expint`, which reuses this class's tables; RK4 runs models without residual
+flexibility, ``RunOptions(integrator="rk4")`` and the run-ups (:mod:`emacorr.sim.runup`).
+
 State ``(q, v)`` shaped (B, n): one row per running speed.  Every row takes the same
 number of steps per input-shaft revolution, ``N = steps_per_rev``, so its step is
 ``dt_b = T_rev,b / N``; revolutions, mesh cycles and records stay aligned across the
