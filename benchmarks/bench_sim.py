@@ -134,21 +134,31 @@ def run_emacorr() -> dict:
     from emacorr.sim.simulate import make_plan
 
     classes = {"etdrk4": ExponentialIntegrator, "rk4": Integrator}
-    for integ, cls in classes.items():
-        opts = replace(spec.run, integrator=integ)
-        for label, speeds in (("single", np.array([1500.0])), ("batch23", spec.speeds_rpm)):
-            plan = make_plan(msys, speeds, opts)
+    # per-step cost: both integrators built first, then timed alternately, best of 3 (the load moves)
+    for label, speeds in (("single", np.array([1500.0])), ("batch23", spec.speeds_rpm)):
+        its = {}
+        for integ, cls in classes.items():
+            plan = make_plan(msys, speeds, replace(spec.run, integrator=integ))
             it = cls(msys, speeds, plan, harmonic_split=True)
             it.set_state(np.zeros(msys.n), np.zeros(msys.n))
-            n = 3000
-            with blas_threads(1):
+            its[integ] = (it, plan)
+        n = 2000
+        best = {}
+        with blas_threads(1):
+            for it, _ in its.values():
                 it.run(200)
-                t0 = time.perf_counter()
-                it.run(n)
-                el = time.perf_counter() - t0
+            for _ in range(3):
+                for integ, (it, _) in its.items():
+                    t0 = time.perf_counter()
+                    it.run(n)
+                    best[integ] = min(best.get(integ, np.inf), time.perf_counter() - t0)
+        for integ, (_, plan) in its.items():
+            el = best[integ]
             out[f"{label}_{integ}"] = {"speeds": len(speeds), "us_per_batched_step": 1e6 * el / n,
                                        "us_per_speed_step": 1e6 * el / n / len(speeds),
                                        "steps_per_rev": plan.steps_per_rev}
+    for integ in classes:
+        opts = replace(spec.run, integrator=integ)
         t0 = time.perf_counter()
         res = sweep(msys, spec.speeds_rpm, opts, workers=2)
         out[f"sweep_s_{integ}"] = time.perf_counter() - t0
