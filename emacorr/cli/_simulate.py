@@ -126,6 +126,10 @@ def sweep_summary(res, msys, elapsed_s: float, *, dynamic_factor=None, peaks=Non
         peaks = [p.to_dict() for p in coarse_peaks(res)]
     out = summary(res, msys, dynamic_factor=dynamic_factor, peaks=peaks)
     out["steps_per_second"] = res.steps_per_second
+    out["integration"] = [{"speeds_rpm": [float(g.speeds_rpm[0]), float(g.speeds_rpm[-1])],
+                           "integrator": g.integrator, "steps_per_rev": int(g.steps_per_rev),
+                           "runin_revolutions": int(g.runin_revolutions),
+                           "record_revolutions": int(g.record_revolutions)} for g in res.groups]
     out["elapsed_s"] = elapsed_s
     return out
 

@@ -113,6 +113,7 @@ class SimulationResult:
     steps_total: int
     elapsed_s: float
     nominal_mesh_force_n: np.ndarray | None = None  # (n_m,) torque balance T / r_b (static, no friction)
+    integrator: str = "rk4"                         # the one that ran: "etdrk4" or "rk4" (RunOptions.integrator)
 
     @property
     def sample_rate_hz(self) -> np.ndarray:
@@ -230,7 +231,8 @@ def _run_batch(msys, speeds_rpm, options, plan):
         plan = make_plan(msys, rpm, options)
     p = system_period_revs(msys.harmonic_ratio)
     N = plan.steps_per_rev
-    cls = ExponentialIntegrator if uses_exponential(msys, options) else Integrator
+    exp = uses_exponential(msys, options)
+    cls = ExponentialIntegrator if exp else Integrator
     it = cls(msys, rpm, plan, period_revs=p, harmonic_split=options.harmonic_split)
     u0, q, v = _initial_state(msys, rpm, "static" if it.split else options.initial)
     it.set_state(q, v)
@@ -274,7 +276,7 @@ def _run_batch(msys, speeds_rpm, options, plan):
         orbits_m=np.ascontiguousarray(orb.transpose(1, 2, 0).reshape(B, nm, 4, -1)),
         static_mesh_force_n=sforce, static_delta_m=sdelta, n_modes=msys.n,
         omega_max_rad_s=plan.omega_max_rad_s, max_omega_dt=plan.max_omega_dt, steps_total=steps,
-        elapsed_s=elapsed, nominal_mesh_force_n=nominal,
+        elapsed_s=elapsed, nominal_mesh_force_n=nominal, integrator="etdrk4" if exp else "rk4",
     )
 
 

@@ -190,6 +190,9 @@ def test_cli_simulate_json_and_outputs(tmp_path):
     assert set(obj) >= {"speeds_rpm", "mesh_frequency_hz", "sensors", "mesh_amplitude", "gear", "steps_per_second",
                         "elapsed_s"}
     assert obj["speeds_rpm"] == [1500.0, 3000.0]
+    # which integrator ran each speed group, with its step plan (the synthetic casing has no residual: RK4)
+    assert [g["speeds_rpm"] for g in obj["integration"]] in ([[1500.0, 1500.0], [3000.0, 3000.0]], [[1500.0, 3000.0]])
+    assert all(g["integrator"] in ("etdrk4", "rk4") and g["steps_per_rev"] >= 28 for g in obj["integration"])
     assert obj["mesh_frequency_hz"] == pytest.approx([700.0, 1400.0])
     assert obj["sensors"] == ["acc_end", "acc_side", "acc_top"]
     assert all(len(v) == 2 and min(v) > 0 for v in obj["mesh_amplitude"].values())
