@@ -53,7 +53,9 @@ def add_parser(subparsers) -> None:
 
     add_text_options(p, "a plain one-complex-per-line text FRF_FILE")
     p.add_argument("--max-order", type=int, default=None,
-                   help="highest model order (default: chosen from the data, see docs/ema.md)")
+                   help="highest model order (default: chosen from the data, see docs/ema.md); a mode's column "
+                        "must be stable at 20 %% of the orders clustered (above 6000 stable poles every k-th "
+                        "order, the criteria counted over those)")
     p.add_argument("--min-order", type=int, default=2, help="lowest model order (default 2)")
     p.add_argument("--modes", default=None, metavar="F1,F2,...", help="pick the poles nearest these frequencies (Hz)")
     p.add_argument("--freq-tol", type=float, default=0.01, help="stability tolerance in frequency (default 0.01)")

@@ -446,7 +446,7 @@ def fit(
                                min_share=min_share)
         weak = list(weak) + more
     kw = select_kw or {}
-    long = kw.get("min_orders") or max(4, int(np.ceil(kw.get("min_length", 0.2) * len(plan.orders))))
+    long = sel.min_orders or kw.get("min_orders") or max(4, int(np.ceil(kw.get("min_length", 0.2) * len(plan.orders))))
     lsq = {"f_lo_hz": flo, "f_hi_hz": fhi, "residuals": residuals, "coherence_weights": coherence_weights}
     res = lsfd(frf, sel.pole, **lsq)
     extra = list(weak)

@@ -111,6 +111,7 @@ class SelectedPoles:
     confidence: np.ndarray | None = None
     rejected: tuple = field(default=())
     n_noise_poles: int = 0
+    min_orders: int | None = None  # the "short" threshold used (distinct orders clustered)
 
     def __len__(self) -> int:
         return len(self.pole)
@@ -133,7 +134,8 @@ class SelectedPoles:
         return SelectedPoles(pole=self.pole[idx], participation=self.participation[:, idx], support=self.support[idx],
                              order=self.order[idx], spread_hz=self.spread_hz[idx], onset=sub(self.onset),
                              share=sub(self.share), confidence=sub(self.confidence),
-                             rejected=tuple(self.rejected) + tuple(extra_rejected), n_noise_poles=self.n_noise_poles)
+                             rejected=tuple(self.rejected) + tuple(extra_rejected), n_noise_poles=self.n_noise_poles,
+                             min_orders=self.min_orders)
 
 
 def _distance(f, z, l, freq_tol, damp_tol, vec_tol, bw_fraction, pairs=None):
@@ -388,12 +390,15 @@ def select_poles(
     shadow_bw, shadow_support : a column closer than ``shadow_bw`` half-power bandwidths to a
         mode with more than 1 / ``shadow_support`` times its orders is that mode's shadow.
     f_min_hz : poles below this (and 0 Hz) are never selected.
-    max_poles : at most this many stable poles (the highest orders) are clustered.
+    max_poles : at most this many stable poles are clustered: beyond it only every k-th solved order
+        (the top one kept; the smallest k that fits) is clustered, and the column criteria (``min_orders``
+        default, share, onset) count over those orders, so the modes do not depend on the cap.
 
     Raises :class:`SolverError` when there is no stable pole or no column passes.
     """
     orders_all = np.unique(stab.order)
-    n_orders = len(orders_all)
+    n_orders = n_solved = len(orders_all)
+    min_orders_given = min_orders
     if min_orders is None:
         min_orders = max(4, int(np.ceil(min_length * n_orders)))
     if not (0 < min_fraction <= 1):
@@ -421,8 +426,23 @@ def select_poles(
             f"{n_orders} model orders (tolerances f {stab.freq_tol:.1%}, zeta {stab.damp_tol:.0%}, "
             f"vector {stab.vec_tol:.0%}); raise the maximum order, narrow the band or check the data"
         )
+    thin = 1
     if idx.size > max_poles:
-        idx = idx[np.argsort(stab.order[idx], kind="stable")[-max_poles:]]
+        # thin uniformly over all solved orders (every thin-th, the top order kept), not the highest
+        # orders only: the criteria below then count over the orders clustered, so short, share and
+        # onset mean what they mean without the cap (the stability flags stay those against the
+        # previous solved order)
+        per_order = np.bincount(np.searchsorted(orders_all, stab.order[idx]), minlength=n_orders)
+        thin = max(2, int(np.ceil(idx.size / max_poles)))
+        while per_order[::-1][::thin].sum() > max_poles:
+            thin += 1
+        orders_all = orders_all[::-1][::thin][::-1]
+        idx = idx[np.isin(stab.order[idx], orders_all)]
+        n_orders = len(orders_all)
+        min_orders = (max(4, int(np.ceil(min_length * n_orders))) if min_orders_given is None
+                      else max(3, int(np.ceil(min_orders_given / thin))))
+    solved = f"{n_orders} solved orders" if thin == 1 else \
+        f"{n_orders} orders clustered (every {thin}th of the {n_solved} solved: more than {max_poles} stable poles)"
     f = stab.frequency_hz[idx]
     z = stab.damping_ratio[idx]
     l = stab.participation[idx]
@@ -467,7 +487,7 @@ def select_poles(
             continue
         if n_sup < min_orders:
             rej("short", f"stable at {n_sup} orders, fewer than {min_orders} ({min_length:.0%} of the "
-                         f"{n_orders} solved orders)")
+                         f"{solved})")
             continue
         if share < min_fraction:
             rej("intermittent", f"stable at {n_sup} of the {n_possible} orders from its onset {onset} "
@@ -488,10 +508,16 @@ def select_poles(
         cols.append(dict(rep=rep, support=n_sup, spread=float(np.std(f[mem])), onset=onset, share=float(share),
                          conf=conf, fm=fm, zm=zm))
     if not cols:
+        why: dict = {}
+        for r in rejected:
+            why[r.reason] = why.get(r.reason, 0) + 1
+        words = ", ".join(f"{n} {k}" for k, n in sorted(why.items(), key=lambda kv: -kv[1])) or "none long enough"
         raise SolverError(
             f"select_poles: {idx.size} stable poles in {stab.f_lo_hz:g}..{stab.f_hi_hz:g} Hz but no "
-            f"cluster (column of stable poles) passes: stable at {min_orders} or more of the {n_orders} orders; "
-            f"raise the maximum order (max_order), or pick the modes by frequency (modes=)"
+            f"cluster (column of stable poles) passes (rejected: {words}); a mode needs a column stable at "
+            f"{min_orders} or more of the {solved} ({min_length:.0%}) and at {min_fraction:.0%} of the orders "
+            f"from its onset: a lower maximum order (max_order) asks for shorter columns, a narrower band "
+            f"gives fewer noise poles, or pick the modes by frequency (modes=)"
         )
     cols.sort(key=lambda c: f[c["rep"]])
     # two kept columns that are one mode by frequency and participation (damping not compared):
@@ -535,6 +561,7 @@ def select_poles(
         confidence=np.array([c["conf"] for c in cols]),
         rejected=tuple(rejected),
         n_noise_poles=n_noise,
+        min_orders=int(min_orders),
     )
 
 

@@ -2,10 +2,15 @@
 
 from __future__ import annotations
 
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 from emacorr.ema.synthetic import mck_frf, mck_modes, mck_system
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # the tests' helper _random_mck
 
 #: prescribed undamped natural frequencies (Hz) of the in-band modes; 250 / 251.5 becomes the
 #: 0.47 % close pair once the non-proportional dashpots act
