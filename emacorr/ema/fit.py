@@ -425,6 +425,13 @@ def fit(
                                    min_share=min_share, use_need=False)
         if not _ceiling_limited(sel, plan.max_order, lo, hi):
             break
+        if frf.shape[0] >= 3 and min_mpc > 0 and len(sel) > 1:
+            # only a column the selection keeps as a mode raises the order: the MPC test (below, after
+            # the order is settled) rejects the late columns of noise poles (random shapes)
+            lsq0 = {"f_lo_hz": flo, "f_hi_hz": fhi, "residuals": residuals, "coherence_weights": coherence_weights}
+            phys, _res0, _bad = _drop_mpc(frf, sel, lsfd(frf, sel.pole, **lsq0), min_mpc, lsq0)
+            if not _ceiling_limited(phys, plan.max_order, lo, hi):
+                break
         if plan.source == "auto" and plan.raised < MAX_RAISES and plan.max_order < plan.cap:
             top = int(min(plan.cap, np.ceil(RAISE_FACTOR * plan.max_order)))
             plan = OrderPlan(plan.min_order, top, plan.step, plan.n_modes_estimate, "auto",

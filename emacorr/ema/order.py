@@ -14,8 +14,13 @@ with ``factor`` 2.5, ``cap`` 240 and ``n_f`` the lines of the fitted band (pLSCF
   median; one per real mode, two per complex one; not used with fewer than 4 FRFs), and
 * the number of peaks of the CMIF curves (the singular values of H at each line,
   :func:`emacorr.ema.indicators.cmif`) with a prominence of at least 3 dB
-  (``scipy.signal.find_peaks``), a peak of a lower curve counting only where no higher curve
-  peaks within two lines, and only at lines whose mean coherence (when known) is >= 0.6.
+  (``scipy.signal.find_peaks``) and, in FRF units, of at least ``NOISE_PROMINENCE`` (5) times the
+  curve's noise level (:func:`noise_level`: each FRF's noise from its second differences, which
+  a resonance spanning several lines barely has), a peak of a lower curve counting only where no
+  higher curve peaks within two lines, and only at lines whose mean coherence (when known) is >= 0.6.
+  Without the noise criterion the ripple of the noise in the valleys (antiresonances) and on the
+  lower curves counted as modes: 17-39 peaks for the 8 modes of the outside reviewer's random
+  5-FRF systems with 2 % noise, 5-10 with it (tests/ema/test_order_plan.py).
 
 :func:`emacorr.ema.fit` raises the ceiling (1.6x, at most twice, never past the cap) when a
 confident mode's column only starts in the top 40 % of the orders, and warns when it cannot.
@@ -30,7 +35,7 @@ import numpy as np
 from ..frf import FRFSet
 from .indicators import cmif
 
-__all__ = ["OrderPlan", "count_cmif_peaks", "count_rank", "plan_orders"]
+__all__ = ["OrderPlan", "count_cmif_peaks", "count_rank", "noise_level", "plan_orders"]
 
 #: highest order the automatic plan asks for (the cost grows with the square of the order)
 ORDER_CAP = 240
@@ -38,6 +43,8 @@ ORDER_CAP = 240
 ORDER_FLOOR = 40
 #: the FRF-matrix rank counts modes only with at least this many FRFs (and lines)
 RANK_MIN_FRFS = 4
+#: a CMIF peak counts only with a prominence of at least this many times the curve's noise level
+NOISE_PROMINENCE = 5.0
 
 
 @dataclass(frozen=True)
@@ -78,13 +85,33 @@ def _peaks(y: np.ndarray, prominence: float) -> np.ndarray:
     return idx
 
 
-def count_cmif_peaks(frf: FRFSet, *, prominence_db: float = 3.0, min_coherence: float = 0.6) -> tuple[int, np.ndarray]:
+def noise_level(frf: FRFSet) -> float:
+    """The noise level of the CMIF curves of ``frf`` (FRF units): ``sqrt(sum sigma_oi^2 / n_i)``, with
+    ``sigma_oi`` the noise RMS of FRF (o, i) estimated from its second differences over the lines
+    (``median |H[k+1] - 2 H[k] + H[k-1]| / sqrt(6 ln 2)``: for complex Gaussian noise the second
+    difference has 6 times its variance, and the median of a Rayleigh variable is sqrt(ln 2) times its
+    RMS; a resonance a few lines wide touches few lines, so the median is the noise).  0 with fewer
+    than 3 lines."""
+    d = np.asarray(frf.data)
+    if d.shape[-1] < 3:
+        return 0.0
+    d2 = d[..., 2:] - 2 * d[..., 1:-1] + d[..., :-2]
+    sigma = np.median(np.abs(d2), axis=-1) / np.sqrt(6 * np.log(2))
+    return float(np.sqrt(np.sum(sigma**2) / d.shape[1]))
+
+
+def count_cmif_peaks(frf: FRFSet, *, prominence_db: float = 3.0, min_coherence: float = 0.6,
+                     noise_prominence: float = NOISE_PROMINENCE) -> tuple[int, np.ndarray]:
     """(number of modes, their line indices) estimated from the CMIF peaks of ``frf`` (see module doc).
 
     Where the FRFs carry coherence, peaks at lines whose mean coherence is below
-    ``min_coherence`` are noise and are not counted.
+    ``min_coherence`` are noise and are not counted; a peak whose prominence in FRF units is below
+    ``noise_prominence`` times :func:`noise_level` is the noise's, not a mode's.
     """
+    from scipy.signal import find_peaks
+
     cm = cmif(frf)
+    floor = noise_prominence * noise_level(frf)
     ok = np.ones(frf.n_lines, bool)
     if frf.coherence is not None:
         ok = np.mean(frf.coherence, axis=(0, 1)) >= min_coherence
@@ -94,8 +121,9 @@ def count_cmif_peaks(frf: FRFSet, *, prominence_db: float = 3.0, min_coherence: 
         if not np.any(row > 0):
             continue
         y = 20 * np.log10(np.maximum(row, tiny))
+        loud = set(find_peaks(row, prominence=floor)[0].tolist()) if floor > 0 else None
         for k in _peaks(y, prominence_db):
-            if ok[k] and not any(abs(k - j) <= 2 for j in found):
+            if ok[k] and (loud is None or k in loud) and not any(abs(k - j) <= 2 for j in found):
                 found.append(int(k))
     found.sort()
     return len(found), np.asarray(found, dtype=int)
