@@ -11,8 +11,10 @@ rotor cutoff given; prints, per sensor and mesh order 1-2, the worst ``(a - a_re
 (floor: 1 % of the largest reference line of that sensor and order over the sweep, as
 tests/sim/test_sim_convergence.py) and the largest relative DTE peak-to-peak difference.  A subset of
 speeds is integrated in its own groups, whose time step follows their own slowest speed: its lines
-can differ by a few % from the whole sweep's (4250 rpm, side sensor, order 2: +4.3 % alone, +6.5 %
-in the sweep), so the docs' table is of the whole sweep.
+can differ by a few % from the whole sweep's (RK4: 4250 rpm, side sensor, order 2: +4.3 % alone,
++6.5 % in the sweep; ETDRK4, the default, runs every group above 1000 rpm at the mesh-period
+minimum, so there +5.3 % both), so the docs' table is of the whole sweep.  ``--integrator rk4``
+gives the RK4 figures docs/sim.md quotes beside the table (the reference is an RK4 run).
 """
 
 from __future__ import annotations
@@ -40,6 +42,8 @@ def main(argv=None) -> int:
     ap.add_argument("--casing-hz", type=float, default=None, help="a fixed casing band f_hi_hz instead of 'auto'")
     ap.add_argument("--rotor-hz", type=float, default=None, help="rotor mode cutoff (default: the rig file's)")
     ap.add_argument("--speeds", default=None, help="a subset of the reference speeds, e.g. 3500,4000")
+    ap.add_argument("--integrator", default=None, choices=("auto", "etdrk4", "rk4"),
+                    help="[run] integrator (default: the rig file's, 'auto': ETDRK4 for this model)")
     a = ap.parse_args(argv)
     ref = json.loads(REF.read_text())
     spec = load_rig()
@@ -56,8 +60,12 @@ def main(argv=None) -> int:
     all_rpm = np.asarray(ref["speeds_rpm"])
     keep = (np.arange(len(all_rpm)) if a.speeds is None else
             np.flatnonzero(np.isin(all_rpm, [float(x) for x in a.speeds.split(",")])))
-    res = sweep(reduce(assemble(cfg), cutoff), all_rpm[keep], replace(spec.run, record_revolutions=4), workers=2)
-    print(f"casing modes {cfg.casing.n_modes}, rotor cutoff {cutoff:g} Hz, {len(keep)} speeds")
+    opts = replace(spec.run, record_revolutions=4)
+    if a.integrator is not None:
+        opts = replace(opts, integrator=a.integrator)
+    res = sweep(reduce(assemble(cfg), cutoff), all_rpm[keep], opts, workers=2)
+    print(f"casing modes {cfg.casing.n_modes}, rotor cutoff {cutoff:g} Hz, {len(keep)} speeds, integrator "
+          f"{opts.integrator}, steps per revolution {[g.steps_per_rev for g in res.groups]}")
     for i, s in enumerate(res.sensor_names):
         for k in (1, 2):
             r_all = np.asarray(ref["order_amplitude"][s][str(k)])

@@ -481,7 +481,8 @@ DEFAULT_ROTOR_CUTOFF_HZ = 12000.0
 """Default rotor basis cut-off (``[run] rotor_mode_cutoff_hz``), measured against the converged
 reference of the NASA rig sweep (tests/sim/test_sim_convergence.py, docs/sim.md "Basis
 convergence"): with the casing band at 1.5 x the highest line, 8 / 10 / 12 / 16 kHz leave the worst
-mesh line 7.7 / 6.0 / 6.5 / 5.5 % off and the DTE 5.3 / 3.0 / 1.7 % (8-12 kHz); the former 8 kHz
+mesh line 7.1 / 5.3 / 5.3 / 5.0 % off (ETDRK4; RK4: 7.7 / 6.0 / 6.5 / 5.5 %) and the DTE 5.3 / 3.0 /
+1.7 % (8-12 kHz, RK4; ETDRK4's step at 1000 rpm sets its DTE error, 3.7-3.9 %); the former 8 kHz
 with the 1.25 band, 21 %."""
 
 

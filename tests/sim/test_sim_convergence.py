@@ -6,9 +6,9 @@ about 3 minutes) runs the same rig and sweep with casing modes to 3 x the highes
 (16.8 kHz, 240 modes) and rotor modes to 40 kHz.  Both record whole revolutions (4), so the
 mesh-order lines are exact DFT lines of periodic records, independent of the record length.
 
-Measured with the defaults (94 casing modes to 8.4 kHz, rotor 12 kHz): worst line 6.5 % (acc_side,
-order 2, 4250 rpm); the former defaults (margin 1.25 = 72 modes to 7 kHz, rotor 8 kHz) failed at 21 %
-(acc_top, order 2, 5000 rpm).  docs/sim.md "Basis convergence" has the table.
+Measured with the defaults (94 casing modes to 8.4 kHz, rotor 12 kHz, ETDRK4): worst line 5.3 %
+(acc_side, order 2, 4250 rpm; RK4: 6.5 %); the former defaults (margin 1.25 = 72 modes to 7 kHz,
+rotor 8 kHz) failed at 21 % (acc_top, order 2, 5000 rpm).  docs/sim.md "Basis convergence" has the table.
 """
 
 from __future__ import annotations
