@@ -117,7 +117,7 @@ def _mean_mesh_stiffness(sys: LinearSystem) -> np.ndarray:
     Km = np.zeros((sys.n, sys.n))
     if sys.meshes:
         for km, m in zip(sys.residual.k_mean, sys.meshes):
-            Km += float(km) * np.outer(m.h, m.h)
+            Km += float(km) * np.outer(m.hf, m.h)
     return Km
 
 
@@ -146,7 +146,7 @@ def _explicit_omega(sys: LinearSystem) -> float:
         gam = float(R.delta[j, j, 0])
         a0 = 1.0 - gam * km
         dk = max(abs((k - km) / (a0 + gam * k)) for k in _stiffness_states(m))
-        w2 = max(w2, dk * float(m.h @ m.h))
+        w2 = max(w2, dk * float(np.linalg.norm(m.hf) * np.linalg.norm(m.h)))
     return math.sqrt(w2)
 
 
@@ -178,7 +178,7 @@ def amplification_radius(sys: LinearSystem, rpm: float, steps_per_rev: int) -> f
             gam = float(R.delta[j, j, 0])
             a0 = 1.0 - gam * km
             k = _stiffness_states(m)[state]
-            hh = np.outer(m.h, m.h)
+            hh = np.outer(m.hf, m.h)
             J[n:, :n] += (km - k) / (a0 + gam * k) * hh
             if k > 0:
                 J[n:, n:] -= float(m.law.damping_n_s_per_m) / (a0 + gam * k) * hh

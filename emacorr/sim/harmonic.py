@@ -24,7 +24,7 @@ def linear_mesh_matrices(sys: LinearSystem, *, stiffness: str = "mean"):
     Cm = np.zeros((n, n))
     for m in sys.meshes:
         k = m.law.k_mean_n_per_m if stiffness == "mean" else m.law.k_max_n_per_m
-        hh = np.outer(m.h, m.h)
+        hh = np.outer(m.hf, m.h)
         Km += k * hh
         Cm += m.law.damping_n_s_per_m * hh
     return Km, Cm
@@ -53,7 +53,7 @@ def static_solution(sys: LinearSystem, *, s0: float = 0.0, iterations: int = 60,
         for m in sys.meshes:
             du = float(m.h @ u)
             w, ff, md, mn = m.law.forces(s, np.array([du + m.delta0]), np.zeros(1))
-            rhs -= m.h * (w[0] - m.law.k_mean_n_per_m * du)
+            rhs -= m.hf * (w[0] - m.law.k_mean_n_per_m * du)
             if friction:
                 rhs += m.p_friction * ff[0] + m.g_driver * md[0] + m.g_driven * mn[0]
         un = lu @ rhs

@@ -271,7 +271,7 @@ class Integrator:
             # remainder forcing through each mesh: +h_q (k d1x + c d1x')
             self.s_force = np.stack([m.law.k_mean_n_per_m * sd[..., j] + m.law.damping_n_s_per_m * sdd[..., j]
                                      for j, m in enumerate(sys.meshes)], axis=2)  # (P, B, nm)
-            self.HqT = np.ascontiguousarray(self.H.T)  # (nm, n)
+            self.HqT = np.ascontiguousarray(np.stack([m.hf for m in sys.meshes]))  # (nm, n): force rows
         self.delta0 = np.array([m.delta0 for m in sys.meshes])
         self.orbit0 = np.concatenate([m.orbit0 for m in sys.meshes]) if nm else np.zeros(0)
         # residual flexibility (condensed static coordinates, condense.py): the implicit contact law

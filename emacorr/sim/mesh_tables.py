@@ -116,10 +116,10 @@ def _mesh_table(m, s: np.ndarray) -> _MeshTab:
     from .meshlink import LinearMesh
 
     law = m.law
-    Map = np.stack([m.h, m.p_friction, m.g_driver, m.g_driven])
+    Map = np.stack([m.hf, m.p_friction, m.g_driver, m.g_driven])
     if isinstance(law, LinearMesh):
-        return _MeshTab(True, np.asarray(m.h), float(law.damping_n_s_per_m), float(law.stiffness_n_per_m), Map=Map)
-    return _at_positions(_MeshTab(False, np.asarray(m.h), float(law.damping_n_s_per_m), Map=Map), law, s)
+        return _MeshTab(True, np.asarray(m.hf), float(law.damping_n_s_per_m), float(law.stiffness_n_per_m), Map=Map)
+    return _at_positions(_MeshTab(False, np.asarray(m.hf), float(law.damping_n_s_per_m), Map=Map), law, s)
 
 
 def _at_positions(tab: _MeshTab, law, s: np.ndarray) -> _MeshTab:

@@ -13,7 +13,11 @@ __all__ = ["LinearSystem", "MeshCoupling", "ResidualMaps"]
 
 @dataclass(frozen=True, eq=False)
 class MeshCoupling:
-    """One mesh in system coordinates: delta = h . u; generalised forces -h W + p F_f + gd M_d + gn M_n."""
+    """One mesh in system coordinates: delta = h . u; generalised forces -h_f W + p F_f + gd M_d + gn M_n,
+    with ``h_f = h_force`` (None: ``h``).  They differ only after a static condensation of a system
+    whose stiffness is not symmetric (cross-coupled bearings, condense.py): the compression is an
+    output row, condensed with ``K_ss^-1 K_sd``; the normal force's direction a force row, condensed
+    with ``K_ss^-T K_ds^T``."""
 
     name: str
     law: object            # LinearMesh | ToothMesh
@@ -25,6 +29,12 @@ class MeshCoupling:
     orbit_rows: np.ndarray  # (4, n): driver X, Y, driven X, Y
     delta0: float = 0.0     # compression offset: delta = delta0 + h . u (static part of a modal system)
     orbit0: np.ndarray = field(default_factory=lambda: np.zeros(4))
+    h_force: np.ndarray | None = None
+
+    @property
+    def hf(self) -> np.ndarray:
+        """The normal force's generalised-force row (``h_force``, or ``h`` where they are the same)."""
+        return self.h if self.h_force is None else self.h_force
 
 
 @dataclass(frozen=True, eq=False)

@@ -225,10 +225,13 @@ def test_residual_static_response_to_the_1x_loads_reaches_the_dynamic_coordinate
     friction, imbalance and 0.05 mm bow, 2400 rpm, harmonic split off (as in a run-up, which has no
     split).  The static coordinates' response to the 1x loads (ResidualMaps.forcing) is in the mesh
     compression and must also reach the dynamic coordinates through the mean mesh stiffness they were
-    condensed with (residual_mesh_forces' Ls): driver-gear 1x orbit within 0.1 % (measured 0.02 %),
-    1st mesh harmonic within 1 % (0.4 %), DTE within 25 % (18 %).  Before that term was passed (issue
-    #13 item 6): orbit 0.8 %, mesh harmonic 2.5 %, DTE 7x.  (With the split on, the default, the 1x
-    loads do not enter the integration and nothing changed.)"""
+    condensed with (residual_mesh_forces' Ls): driver-gear 1x orbit within 2e-5 (measured 3.2e-6),
+    1st mesh harmonic within 2 % (1.3 %: the static coordinates' lost inertia and damping; the same
+    with the cross-coupling removed from the bearings), DTE within 25 % (19 %).  Before that term was
+    passed (issue #13 item 6): orbit 0.8 %, mesh harmonic 2.5 %, DTE 7x.  The rig's bearings are
+    cross-coupled (k_xy, a stiffness that is not symmetric): the former symmetrised condensation gave
+    the orbit 2.1e-4 off (and, by a cancellation, the mesh lines 0.4 %).  (With the split on, the
+    default, the 1x loads do not enter the integration and nothing changed.)"""
     from emacorr.sim.spectra import order_amplitude
 
     ps = assemble(two_shaft(mesh="tooth", n_nodes=5, friction=0.05))
@@ -240,6 +243,6 @@ def test_residual_static_response_to_the_1x_loads_reaches_the_dynamic_coordinate
     res = run_batch(ms, [rpm], RunOptions(record_revolutions=1, harmonic_split=False, max_runin_revolutions=10))
     o_full = order_amplitude(full.orbits_m[:, 0], 1, 1)[0, :2]
     o_res = order_amplitude(res.orbits_m[:, 0], 1, 1)[0, :2]
-    np.testing.assert_allclose(o_res, o_full, rtol=1e-3)
-    np.testing.assert_allclose(res.mesh_amplitude(1)[0], full.mesh_amplitude(1)[0], rtol=0.01)
+    np.testing.assert_allclose(o_res, o_full, rtol=2e-5)
+    np.testing.assert_allclose(res.mesh_amplitude(1)[0], full.mesh_amplitude(1)[0], rtol=0.02)
     assert res.dte_peak_to_peak_m()[0, 0] == pytest.approx(full.dte_peak_to_peak_m()[0, 0], rel=0.25)

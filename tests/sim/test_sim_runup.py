@@ -143,15 +143,6 @@ def _order_amplitudes(ru, revolutions, orders):
     return np.array([np.hypot(x[k], x[len(ks) + k - 1]) for k in orders]), float(ru.speed_rpm[sel].mean())
 
 
-def _symmetric_bearings(cfg):
-    """The rig without its bearings' cross-coupling term k_xy (asymmetric stiffness): the static
-    condensation symmetrises K_ss (condense.py), which is exact only for a symmetric stiffness."""
-    from dataclasses import replace
-
-    return replace(cfg, bearings=tuple(replace(b, stiffness_n_per_m=np.diag(np.diag(b.stiffness_n_per_m)))
-                                       for b in cfg.bearings))
-
-
 @pytest.mark.parametrize("rig", ["two_shaft", "idler_train"])
 def test_run_up_with_residual_at_zero_acceleration_equals_constant_speed_path(rig):
     """Oracle: the constant-speed integrator on the same residual-flexibility model (8 kHz rotor basis,
@@ -198,11 +189,12 @@ def test_run_up_and_run_down_with_residual_carry_the_driven_inertia_torque():
     residual-flexibility model (8 kHz rotor basis, the modes above it condensed), both ramps in one
     batch: mean mesh force (T + J_2 alpha) / r_b2 within 1e-6 (measured 4e-8; the plain 8 kHz
     truncation reads 1.6 % low).  The static coordinates must feel the inertia load too
-    (ResidualMaps.load_delta): without it 0.4 % low.  Symmetric bearings: with the rig's
-    cross-coupling term k_xy the condensation's symmetrised K_ss reads 3e-4 low."""
+    (ResidualMaps.load_delta): without it 0.4 % low.  The rig's bearings carry a cross-coupling term
+    k_xy (a stiffness that is not symmetric): the condensation keeps it, forces and outputs condensed
+    apart (condense.py; measured 3.4e-8, where the former symmetrised condensation read 3.3e-4 low)."""
     from dataclasses import replace
 
-    cfg = _symmetric_bearings(two_shaft(n_nodes=5, casing_freqs=None, bow=0.0, imbalance=0.0))
+    cfg = two_shaft(n_nodes=5, casing_freqs=None, bow=0.0, imbalance=0.0)
     ms = reduce(assemble(cfg), 8000.0)
     assert ms.residual is not None and ms.residual.n_rotor_static > 0
     sh = cfg.shaft("driven")
