@@ -31,6 +31,7 @@ residual) or that have no mesh use this integrator; others keep RK4 (:mod:`emaco
 from __future__ import annotations
 
 import math
+import weakref
 
 import numpy as np
 
@@ -150,11 +151,16 @@ def _explicit_omega(sys: LinearSystem) -> float:
     return math.sqrt(w2)
 
 
-def _linear_frequency_max(sys: LinearSystem, rpm: float) -> float:
-    """The highest natural frequency (Hz) of the exactly integrated linear part at ``rpm``."""
-    w = 2 * np.pi * float(rpm) / 60
-    lam = _modal_parts(sys.K + _mean_mesh_stiffness(sys), sys.C + w * sys.G)[0]
-    return float(np.max(np.abs(lam))) / (2 * np.pi)
+_F_MAX: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _linear_frequency_max(sys: LinearSystem) -> float:
+    """The highest undamped natural frequency (Hz) of the exactly integrated linear part, plus 5 %
+    for the gyroscopic spread at speed and the damping (cached per system)."""
+    if sys not in _F_MAX:
+        ev = np.linalg.eigvals(sys.K + _mean_mesh_stiffness(sys))
+        _F_MAX[sys] = 1.05 * math.sqrt(max(float(np.max(ev.real)), 0.0)) / (2 * np.pi)
+    return _F_MAX[sys]
 
 
 def amplification_radius(sys: LinearSystem, rpm: float, steps_per_rev: int) -> float:
@@ -197,6 +203,7 @@ def amplification_radius(sys: LinearSystem, rpm: float, steps_per_rev: int) -> f
 
 
 STABLE_RADIUS = 1.0 + 1e-9
+MIN_USER_STEPS_PER_MESH_CYCLE = 16   # a user steps_per_rev below this (or below a mode's period) is refused
 
 
 def plan_exponential(sys: LinearSystem, speeds_rpm, *, steps_per_rev: int | None = None,
@@ -215,6 +222,10 @@ def plan_exponential(sys: LinearSystem, speeds_rpm, *, steps_per_rev: int | None
     order = float(np.max(sys.mesh_orders)) if len(sys.meshes) else 1.0
     wN = _explicit_omega(sys)
     n_stab = int(math.ceil(np.max(t_rev) * wN / (RK4_LIMIT * safety))) if wN > 0 else 1
+    # no retained mode's period shorter than the step (where e^{lam h} returns to 1 the explicit
+    # coupling can resonate, and the mesh law is sampled too coarsely for the modes it drives)
+    f_max = _linear_frequency_max(sys)
+    n_res = int(math.ceil(np.max(t_rev) * f_max))
     if steps_per_rev is None:
         orders = [int(round(o)) for o in sys.mesh_orders if abs(o - round(o)) < 1e-9 and round(o) > 0]
         mult = 1
@@ -222,10 +233,6 @@ def plan_exponential(sys: LinearSystem, speeds_rpm, *, steps_per_rev: int | None
             mult = mult * o // math.gcd(mult, o)
         if mult > 4096:
             mult = 1
-        # no retained mode's period shorter than the step (where e^{lam h} returns to 1 the
-        # explicit coupling can resonate), then the estimate above, then the check
-        f_max = _linear_frequency_max(sys, slow) if sys.meshes else 0.0
-        n_res = int(math.ceil(np.max(t_rev) * f_max))
         N = max(int(math.ceil(min_steps_per_mesh_cycle * order)), n_stab, n_res, 8)
         N = int(math.ceil(N / mult) * mult)
         if sys.meshes and verify:
@@ -236,9 +243,16 @@ def plan_exponential(sys: LinearSystem, speeds_rpm, *, steps_per_rev: int | None
             else:  # pragma: no cover
                 raise SolverError("plan_exponential: no stable ETDRK4 step found")
     else:
+        if isinstance(steps_per_rev, bool) or not isinstance(steps_per_rev, (int, np.integer)) or steps_per_rev < 1:
+            raise ParameterError(f"steps_per_rev: expected an integer >= 1, found {steps_per_rev!r}")
         N = int(steps_per_rev)
-        if N < 1:
-            raise ParameterError(f"steps_per_rev: expected >= 1, found {steps_per_rev}")
+        floor = max(n_res, int(math.ceil(MIN_USER_STEPS_PER_MESH_CYCLE * order)))
+        if floor > N:
+            raise ParameterError(
+                f"steps_per_rev: {N} steps per revolution is too coarse for ETDRK4 at {slow:g} rpm: the step "
+                f"({np.max(t_rev) / N * 1e6:.4g} us) must not exceed the period of the highest retained mode "
+                f"({f_max:.5g} Hz) and must give at least {MIN_USER_STEPS_PER_MESH_CYCLE} steps per mesh cycle; "
+                f"expected >= {floor} steps per revolution (leave steps_per_rev unset for the automatic plan)")
         r = amplification_radius(sys, slow, N) if (sys.meshes and verify) else 0.0
         if r > STABLE_RADIUS:
             need = plan_exponential(sys, [slow], min_steps_per_mesh_cycle=1, safety=1.0).steps_per_rev

@@ -57,6 +57,8 @@ class RunOptions:
     def __post_init__(self) -> None:
         for k in ("record_revolutions", "max_runin_revolutions", "min_steps_per_mesh_cycle"):
             integer_at_least(k, getattr(self, k), 1)
+        if self.steps_per_rev is not None:
+            integer_at_least("steps_per_rev", self.steps_per_rev, 1)
         if not isinstance(self.min_runin_revolutions, (int, np.integer)) or self.min_runin_revolutions < 0:
             raise ParameterError(f"min_runin_revolutions: expected an integer >= 0, found {self.min_runin_revolutions!r}")
         t = float(self.periodic_tolerance)

@@ -98,15 +98,38 @@ def test_etdrk4_agrees_with_converged_rk4_on_a_tooth_mesh_model(tooth_model):
         assert np.all(err < 0.01), (name, err)
 
 
-def test_plan_is_stable_and_an_unstable_step_refused(tooth_model):
+def test_plan_is_stable_and_a_coarse_or_unstable_step_refused(tooth_model):
     p = plan_exponential(tooth_model, [300.0], min_steps_per_mesh_cycle=4)
     assert amplification_radius(tooth_model, 300.0, p.steps_per_rev) <= 1 + 1e-9
-    # a step that is not: where a retained mode's period equals the step (e^{lam h} ~ 1), the
-    # explicit coupling resonates; search for one below the plan's step
-    bad = next((n for n in range(200, 3200, 100) if amplification_radius(tooth_model, 300.0, n) > 1 + 1e-6), None)
-    assert bad is not None
-    with pytest.raises(ParameterError, match=r"steps_per_rev: .* unstable at 300 rpm.*expected >= \d+"):
-        plan_exponential(tooth_model, [300.0], steps_per_rev=bad)
+    # a user step longer than the highest retained mode's period: refused with the count needed
+    # (the exact linear part would integrate it stably, and silently wrong: the outside review
+    # found 160x too large mesh lines at 200 steps per revolution on the default rig)
+    with pytest.raises(ParameterError, match=r"steps_per_rev: 200 steps per revolution is too coarse for ETDRK4 at "
+                                             r"300 rpm.*expected >= \d+"):
+        plan_exponential(tooth_model, [300.0], steps_per_rev=200)
+    with pytest.raises(ParameterError, match="steps_per_rev: expected an integer >= 1, found 1120.5"):
+        RunOptions(steps_per_rev=1120.5)
+
+
+def test_default_rig_plan_and_an_unstable_user_step(nasa_model):
+    """The default rig at 500 rpm: ETDRK4's plan (2016 steps per revolution, where RK4 needs 3528) is
+    stable by the amplification matrix; 1680, above the coarseness floor, amplifies by ~1.02 per step
+    at contact loss and is refused."""
+    p = plan_exponential(nasa_model, [500.0, 750.0])
+    assert p.steps_per_rev < 2400
+    assert amplification_radius(nasa_model, 500.0, p.steps_per_rev) <= 1 + 1e-9
+    assert amplification_radius(nasa_model, 500.0, 1680) > 1 + 1e-6
+    with pytest.raises(ParameterError, match=r"steps_per_rev: 1680 steps per revolution makes the ETDRK4 step "
+                                             r"unstable at 500 rpm.*expected >= \d+"):
+        plan_exponential(nasa_model, [500.0], steps_per_rev=1680)
+
+
+@pytest.fixture(scope="module")
+def nasa_model():
+    from emacorr.sim.config import build_rig, load_rig
+
+    spec = load_rig()
+    return reduce(assemble(build_rig(spec)), spec.rotor_mode_cutoff_hz)
 
 
 def test_integrator_option_checked_and_etdrk4_needs_residual_flexibility():
