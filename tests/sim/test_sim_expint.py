@@ -107,7 +107,7 @@ def test_plan_is_stable_and_a_coarse_or_unstable_step_refused(tooth_model):
     with pytest.raises(ParameterError, match=r"steps_per_rev: 200 steps per revolution is too coarse for ETDRK4 at "
                                              r"300 rpm.*expected >= \d+"):
         plan_exponential(tooth_model, [300.0], steps_per_rev=200)
-    with pytest.raises(ParameterError, match="steps_per_rev: expected an integer >= 1, found 1120.5"):
+    with pytest.raises(ParameterError, match=r"steps_per_rev: expected an integer >= 1, found 1120\.5"):
         RunOptions(steps_per_rev=1120.5)
 
 
