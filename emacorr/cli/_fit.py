@@ -66,6 +66,10 @@ def add_parser(subparsers) -> None:
                    help="refine each pole on the FRF lines around its mode whatever the number of FRFs (default: "
                         "only for sets of at most 64 FRFs, docs/ema.md)")
     g.add_argument("--no-refine", action="store_true", help="keep the poles of the stabilization diagram")
+    p.add_argument("--weight-outputs", action="store_true",
+                   help="estimate the poles with each response divided by its RMS over the band (PolyMAX output "
+                        "weighting: the poles do not depend on each response's units or scale; residues fitted "
+                        "to the data as given; docs/ema.md)")
     p.add_argument("--out", default=None, metavar="FILE", help="write modes as UFF 55 (.uff/.unv) or CSV")
     p.add_argument("--complex-shapes", action="store_true",
                    help="--out writes the complex shapes (UFF 55 complex) instead of their real normal-mode approximation")
@@ -133,6 +137,7 @@ def run(args) -> int:
             damp_tol=args.damp_tol,
             vec_tol=args.vec_tol,
             refine=True if getattr(args, "refine", False) else False if getattr(args, "no_refine", False) else "auto",
+            output_weights=bool(getattr(args, "weight_outputs", False)),
         )
     except BaseException:
         if created:  # a failed fit leaves no empty --plot folder of its own making

@@ -64,6 +64,7 @@ from .quality import ReconstructionError, auto_mac, mcf, mpc, mpd, reconstructio
 from .refine import RefinedPoles, refine_poles
 from .selection import RejectedColumn, SelectedPoles, select_poles, select_poles_at
 from .stabilization import StabilizationResult, stabilize
+from .weighting import weight_outputs
 
 __all__ = ["FitResult", "fit"]
 
@@ -361,6 +362,7 @@ def fit(
     min_share: float = 0.5,
     coherence_weights: bool = True,
     refine: bool | str = "auto",
+    output_weights: bool = False,
 ) -> FitResult:
     """Identify the modes of ``frf`` in ``band_hz``.
 
@@ -374,6 +376,12 @@ def fit(
     near the frequencies ``modes_hz``; automatically selected poles are refined on the lines
     around each mode (``refine``: ``"auto"`` for sets of at most ``AUTO_REFINE_MAX_FRFS`` FRFs,
     ``True`` always, ``False`` never; :mod:`.refine`); LSFD gives shapes and residuals.
+    ``output_weights`` (default off, ``--weight-outputs``): the order plan and the poles are estimated
+    (and selected, refined, MPC-tested) on the FRFs with each output divided by its RMS over the fitted
+    band (:mod:`.weighting`), so that they do not depend on each output's units or scale; the reported
+    residues are fitted to the data as given.  Off by default: on the virtual housing test (output RMS
+    spread 600x, noise 1 % of each output's RMS) it changes which of the close 2704-2915 Hz columns
+    become modes.
     """
     t0 = time.perf_counter()
     if refine not in (True, False, "auto"):
@@ -402,6 +410,9 @@ def fit(
                              f"line(s) there ({f_all[0]:g}..{f_all[-1]:g} Hz in all, {len(f_all)} lines); a fit "
                              f"needs at least {MIN_LINES}")
     flo, fhi = _fit_band(frf, lo, hi, float(guard)) if modes_hz is None else (lo, hi)
+    orig = frf
+    if output_weights and frf.shape[0] > 1:  # the poles from outputs of equal weight (.weighting)
+        frf = weight_outputs(frf, flo, fhi)
     if max_order is None:
         plan = plan_orders(frf.band(flo, fhi), min_order=int(min_order), step=int(order_step))
     else:
@@ -491,6 +502,9 @@ def fit(
                                       f"no better (weighted misfit {m1:.4g} against {m0:.4g})")
             refined = replace(refined, accepted=bool(m1 < m0), misfit_before=m0, misfit_after=min(m0, m1),
                               note="; ".join(x for x in (why, refined.note) if x))
+    if frf is not orig:  # the residues (shapes) of the data as measured
+        frf = orig
+        res = lsfd(frf, sel.pole, **lsq)
     fsel = sel.frequency_hz
     inside = np.flatnonzero((fsel >= lo) & (fsel <= hi))
     for b in np.setdiff1d(np.arange(len(sel)), inside):
