@@ -36,7 +36,7 @@ import weakref
 import numpy as np
 
 from ..errors import ParameterError, SolverError
-from .integrate import RK4_LIMIT, Integrator, StepPlan, _check_speeds
+from .integrate import RK4_LIMIT, Integrator, StepPlan, _check_speeds, step_multiple
 from .mesh_tables import residual_mesh_forces
 from .system import LinearSystem
 
@@ -227,12 +227,7 @@ def plan_exponential(sys: LinearSystem, speeds_rpm, *, steps_per_rev: int | None
     f_max = _linear_frequency_max(sys)
     n_res = int(math.ceil(np.max(t_rev) * f_max))
     if steps_per_rev is None:
-        orders = [int(round(o)) for o in sys.mesh_orders if abs(o - round(o)) < 1e-9 and round(o) > 0]
-        mult = 1
-        for o in orders:
-            mult = mult * o // math.gcd(mult, o)
-        if mult > 4096:
-            mult = 1
+        mult = step_multiple(sys)
         N = max(int(math.ceil(min_steps_per_mesh_cycle * order)), n_stab, n_res, 8)
         N = int(math.ceil(N / mult) * mult)
         if sys.meshes and verify:
@@ -288,7 +283,6 @@ class ExponentialIntegrator(Integrator):
         H = self.H
         ns = self.ST.shape[1]
         no = self.OT.shape[1]
-        self.n_out = ns + no
         Kl = sys.K + _mean_mesh_stiffness(sys)
         self.km = np.asarray(sys.residual.k_mean, float) if nm else np.zeros(0)
         parts = [_modal_parts(Kl, sys.C + w * sys.G) for w in self.om]
@@ -370,18 +364,7 @@ class ExponentialIntegrator(Integrator):
                 acc_rec[i] = out[:, :ns] + self.c @ self.FS
                 orb_rec[i] = out[:, ns:] + self.orbit0
                 w_rec[i] = self.W
-                if self.split:
-                    acc_rec[i] += self.s_acc[h0]
-                    orb_rec[i] += self.s_orb[h0]
-                if res:
-                    g4 = self.G4s.reshape(B, -1)
-                    self.disp_rec[i] = g4 @ self.r_sens_T
-                    orb_rec[i] += g4 @ self.r_orb_T
-                    del_rec[i] = self.D
-                    if self.rP_sens is not None:
-                        tr = self.trig_rows[h0]
-                        self.disp_rec[i] += tr @ self.rP_sens
-                        orb_rec[i] += tr @ self.rP_orb
+                self._record_extras(i, h0, acc_rec, orb_rec, del_rec)
             Ez = E2 * z
             a = Ez + Q * Nu
             Na = self._forces(a, h1)

@@ -108,13 +108,7 @@ def plan_steps(sys: LinearSystem, speeds_rpm, *, steps_per_rev: int | None = Non
     t_rev = 60.0 / rpm
     order = float(np.max(sys.mesh_orders)) if len(sys.meshes) else 1.0
     if steps_per_rev is None:
-        # N a multiple of the (integer) mesh orders: every mesh cycle starts on a step
-        orders = [int(round(o)) for o in sys.mesh_orders if abs(o - round(o)) < 1e-9 and round(o) > 0]
-        mult = 1
-        for o in orders:
-            mult = mult * o // math.gcd(mult, o)
-        if mult > 4096:
-            mult = 1
+        mult = step_multiple(sys)
         n_mesh = int(math.ceil(min_steps_per_mesh_cycle * order))
         n_stab = int(math.ceil(np.max(t_rev) * wmax / (RK4_LIMIT * safety)))
         N = max(n_mesh, n_stab, 8)
@@ -140,6 +134,16 @@ def plan_steps(sys: LinearSystem, speeds_rpm, *, steps_per_rev: int | None = Non
     dts = t_rev / N
     _, worst = _check(lams, dts)
     return StepPlan(N, dts, wmax, worst, N / order)
+
+
+def step_multiple(sys: LinearSystem) -> int:
+    """What an automatic steps-per-revolution count is a multiple of: the least common multiple of
+    the integer mesh orders (every mesh cycle then starts on a step), 1 if that exceeds 4096."""
+    orders = [int(round(o)) for o in sys.mesh_orders if abs(o - round(o)) < 1e-9 and round(o) > 0]
+    mult = 1
+    for o in orders:
+        mult = mult * o // math.gcd(mult, o)
+    return 1 if mult > 4096 else mult
 
 
 def _check_speeds(rpm: np.ndarray) -> None:
@@ -375,19 +379,7 @@ class Integrator:
                 orb_rec[i] = q @ OT + o0
                 del_rec[i] = q @ H + d0
                 w_rec[i] = self.W
-                if self.split:
-                    acc_rec[i] += self.s_acc[h0]
-                    orb_rec[i] += self.s_orb[h0]
-                    del_rec[i] += self.s_delta[h0]
-                if res:
-                    g4 = self.G4s.reshape(B, -1)
-                    self.disp_rec[i] = g4 @ self.r_sens_T
-                    orb_rec[i] += g4 @ self.r_orb_T
-                    del_rec[i] = self.D
-                    if self.rP_sens is not None:
-                        tr = Y1[:, self.it_all]
-                        self.disp_rec[i] += tr @ self.rP_sens
-                        orb_rec[i] += tr @ self.rP_orb
+                self._record_extras(i, h0, acc_rec, orb_rec, del_rec)
             np.multiply(v, h2, out=Y2q)
             Y2q += q
             np.multiply(a1, h2, out=Y2v)
@@ -422,6 +414,26 @@ class Integrator:
         self.q, self.v = q, v
         self.step_index = k
         return acc_rec, orb_rec, del_rec, w_rec
+
+    def _record_extras(self, i: int, h0: int, acc_rec, orb_rec, del_rec) -> None:
+        """What row ``i`` of the records (taken at half step ``h0``) gains beyond the modal state: the
+        harmonic split's 1x response, and with residual flexibility the static coordinates'
+        sensor displacements and orbits (from the stage's generalised mesh forces and the 1x loads)
+        and the compression with its residual part."""
+        if self.split:
+            acc_rec[i] += self.s_acc[h0]
+            orb_rec[i] += self.s_orb[h0]
+            if self.res is None:          # with the residual, the compression is D (below)
+                del_rec[i] += self.s_delta[h0]
+        if self.res is not None:
+            g4 = self.G4s.reshape(self.B, -1)
+            self.disp_rec[i] = g4 @ self.r_sens_T
+            orb_rec[i] += g4 @ self.r_orb_T
+            del_rec[i] = self.D
+            if self.rP_sens is not None:
+                tr = self.trig_rows[h0]
+                self.disp_rec[i] += tr @ self.rP_sens
+                orb_rec[i] += tr @ self.rP_orb
 
     def _work(self):
         if getattr(self, "_ws", None) is None:
