@@ -100,20 +100,25 @@ class FRFSet:
         return f"FRFSet({self.kind}, {self.shape[0]} x {self.shape[1]} x {self.shape[2]} lines, {rng})"
 
     # -- new objects --------------------------------------------------
-    def band(self, f_lo_hz: float, f_hi_hz: float) -> FRFSet:
-        """The lines with ``f_lo_hz <= f <= f_hi_hz``."""
+    def band_lines(self, f_lo_hz: float, f_hi_hz: float) -> slice:
+        """The lines with ``f_lo_hz <= f <= f_hi_hz`` as a slice of the (increasing) axis: one run of
+        lines, so ``data[..., band_lines(...)]`` is a view."""
         if not f_hi_hz > f_lo_hz:
             raise ParameterError(f"band: expected f_hi_hz > f_lo_hz, found {f_lo_hz:g}..{f_hi_hz:g} Hz")
         f = self.frequency_hz
-        # the axis is increasing: the band is one run of lines, taken as a slice (a C-ordered copy
-        # follows, where a boolean mask on the last axis can leave the copy in another memory order)
         a, b = int(np.searchsorted(f, f_lo_hz, side="left")), int(np.searchsorted(f, f_hi_hz, side="right"))
         if b <= a:
             raise ParameterError(
                 f"band {f_lo_hz:g}..{f_hi_hz:g} Hz: no line of {self.name or 'the FRF set'} lies in it "
-                f"(data cover {self.frequency_hz[0]:g}..{self.frequency_hz[-1]:g} Hz)"
+                f"(data cover {f[0]:g}..{f[-1]:g} Hz)"
             )
-        keep = slice(a, b)
+        return slice(a, b)
+
+    def band(self, f_lo_hz: float, f_hi_hz: float) -> FRFSet:
+        """The lines with ``f_lo_hz <= f <= f_hi_hz``."""
+        # a slice (a C-ordered copy follows, where a boolean mask on the last axis can leave the
+        # copy in another memory order)
+        keep = self.band_lines(f_lo_hz, f_hi_hz)
         return replace(
             self,
             frequency_hz=self.frequency_hz[keep],

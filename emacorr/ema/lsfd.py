@@ -35,7 +35,7 @@ import scipy.linalg as sla
 from ..errors import EmacorrWarning, ParameterError
 from ..frf import FRF_KINDS, FRFSet
 from ..modes import ModeSet
-from .plscf import _band_lines, _check_data
+from .plscf import _check_data
 
 __all__ = ["LSFDResult", "driving_points", "lsfd", "synthesize"]
 
@@ -158,7 +158,7 @@ def lsfd(
     p = np.where(p.imag < 0, np.conj(p), p)
     lo = float(frf.frequency_hz[0]) if f_lo_hz is None else float(f_lo_hz)
     hi = float(frf.frequency_hz[-1]) if f_hi_hz is None else float(f_hi_hz)
-    lines = _band_lines(frf, max(lo, np.nextafter(0.0, 1.0)), hi)
+    lines = frf.band_lines(max(lo, np.nextafter(0.0, 1.0)), hi)
     data = np.asarray(frf.data)[..., lines]  # a view of the band (no FRFSet copy)
     _check_data(data, frf.name or "FRF set", frf)
     k = FRF_KINDS[frf.kind]

@@ -145,21 +145,6 @@ def _check_data(d: np.ndarray, name: str, frf: FRFSet, *, stacklevel: int = 3) -
         )
 
 
-def _band_lines(frf: FRFSet, f_lo_hz: float, f_hi_hz: float) -> slice:
-    """The lines of :meth:`FRFSet.band` (``f_lo_hz <= f <= f_hi_hz``, the same errors) as a slice of the
-    (increasing) axis: the band's data as a view of ``frf.data``, without a new FRFSet."""
-    if not f_hi_hz > f_lo_hz:
-        raise ParameterError(f"band: expected f_hi_hz > f_lo_hz, found {f_lo_hz:g}..{f_hi_hz:g} Hz")
-    f = frf.frequency_hz
-    a, b = int(np.searchsorted(f, f_lo_hz, side="left")), int(np.searchsorted(f, f_hi_hz, side="right"))
-    if b <= a:
-        raise ParameterError(
-            f"band {f_lo_hz:g}..{f_hi_hz:g} Hz: no line of {frf.name or 'the FRF set'} lies in it "
-            f"(data cover {f[0]:g}..{f[-1]:g} Hz)"
-        )
-    return slice(a, b)
-
-
 def _lag_sums(x: np.ndarray, theta: np.ndarray, p: int) -> np.ndarray:
     """Re sum_k exp(j d theta_k) x[..., k] for d = -p..p, shape (..., 2p+1), real (the normal
     equations only use the real parts: the coefficients are real).
@@ -261,7 +246,7 @@ def plscf(
             f"plscf band {lo:g}..{hi:g} Hz lies outside the data of {frf.name or 'the FRF set'} "
             f"({f_all[0]:g}..{f_all[-1]:g} Hz)"
         )
-    lines = _band_lines(frf, lo, hi)
+    lines = frf.band_lines(lo, hi)
     h = np.asarray(frf.data)[..., lines]  # a view: the band is read, never copied as an FRFSet
     _check_data(h, frf.name or "FRF set", frf)
     if isinstance(orders, (int, np.integer)):
